@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.22)
+project(kido VERSION 0.1.0 LANGUAGES CXX)
+
+# kido: the C++ core library (static, position independent), its CMake package, and, when built by
+# scikit-build-core, the Python extension module. Tests and the C++ example are a separate CMake project
+# (tests/cpp) that consumes the installed package through find_package(kido), as a user would.
+
+option(KIDO_BUILD_PYTHON "Build the Python extension module" ${SKBUILD})
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(pinocchio CONFIG REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+add_library(kido STATIC
+  src/robot/robot.cpp
+  src/robot/robot_dynamics.cpp
+  src/robot/robot_kinematics.cpp
+  src/ocp/cost.cpp
+  src/ocp/state_costs.cpp
+  src/ocp/frame_costs.cpp
+  src/ocp/problem.cpp
+  src/solver/stage_kkt.cpp
+  src/solver/solution.cpp
+  src/solver/solver.cpp
+  src/solver/iteration_log.cpp
+  src/riccati/riccati.cpp
+  src/solver/dense_newton.cpp)
+add_library(kido::kido ALIAS kido)
+target_include_directories(kido PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(kido PUBLIC pinocchio::pinocchio OpenMP::OpenMP_CXX)
+target_compile_features(kido PUBLIC cxx_std_17)
+target_compile_options(kido PRIVATE -Wall -Wextra -Wpedantic)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(KIDO_CMAKE_DIR lib/cmake/kido)
+install(TARGETS kido EXPORT kidoTargets ARCHIVE DESTINATION lib)
+install(DIRECTORY include/kido DESTINATION include)
+install(EXPORT kidoTargets NAMESPACE kido:: DESTINATION ${KIDO_CMAKE_DIR})
+configure_package_config_file(cmake/kidoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/kidoConfig.cmake
+  INSTALL_DESTINATION ${KIDO_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/kidoConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kidoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/kidoConfigVersion.cmake
+  DESTINATION ${KIDO_CMAKE_DIR})
+
+if(KIDO_BUILD_PYTHON)
+  add_subdirectory(python/bindings)
+endif()

@@ -1,0 +1,69 @@
+#pragma once
+// Cost terms: weighted least-squares residuals 0.5 r(y)^T W r(y) of one stage variable (q, v, a or u),
+// W = diag(weight). calc gives the value, calcDiff the gradient and Gauss-Newton Hessian J^T W J
+// (the paper's Section III-A approximation).
+
+#include <memory>
+#include <string>
+
+#include "kido/robot/robot.hpp"
+
+namespace kido {
+
+/// Which stage variable a cost term depends on. Stage layout of gradients/Hessians: (q, v, a, u), nv each.
+enum class StageVariable { q = 0, v = 1, a = 2, u = 3 };
+
+/// The point a cost is evaluated at. a and u are empty on the terminal stage.
+struct StagePoint {
+  const Vector& q;
+  const Vector& v;
+  const Vector& a;
+  const Vector& u;
+};
+
+struct CostData {
+  CostData(int residual_size, int nv);
+  virtual ~CostData() = default;
+  Vector r;         ///< residual
+  Matrix J;         ///< residual Jacobian with respect to the cost's variable (residual_size x nv)
+  Vector weighted;  ///< W r
+  Matrix JtW;       ///< J^T W
+};
+
+class CostTerm {
+ public:
+  /// weight: diagonal of W, size residual_size, finite and >= 0 (throws std::invalid_argument otherwise).
+  CostTerm(std::string name, StageVariable variable, int residual_size, const Vector& weight);
+  virtual ~CostTerm() = default;
+
+  virtual std::unique_ptr<CostData> createData(const Robot& robot) const;
+  /// Value 0.5 r^T W r; fills data.r.
+  double calc(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const;
+  /// Adds scale * J^T W r to the gradient and scale * J^T W J to the Hessian (stage layout), after calc.
+  void calcDiff(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x, double scale,
+                VectorRef gradient, MatrixRef hessian) const;
+
+  const std::string& name() const { return name_; }
+  StageVariable variable() const { return variable_; }
+  int residualSize() const { return static_cast<int>(weight_.size()); }
+  const Vector& weight() const { return weight_; }
+  void setWeight(const Vector& weight);
+  /// Frame costs need joint placements and Jacobians computed before calc/calcDiff.
+  virtual bool needsKinematics() const { return false; }
+
+ protected:
+  virtual void residual(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const = 0;
+  /// Jacobian of the residual; the default is the identity (residual = variable - reference).
+  virtual bool hasIdentityJacobian() const { return true; }
+  virtual void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
+                                const StagePoint& x) const;
+
+  std::string name_;
+  StageVariable variable_;
+  Vector weight_;
+};
+
+/// Throws std::invalid_argument unless v has the given size and finite entries.
+void checkVector(const ConstVectorRef& v, int size, const std::string& what);
+
+}  // namespace kido

@@ -1,0 +1,53 @@
+#pragma once
+// End-effector costs: frame position and frame placement (SE(3)) in the world.
+
+#include "kido/ocp/cost.hpp"
+
+namespace kido {
+
+/// 0.5 |p_frame(q) - p_ref|²_W, p in the world frame; J = R(q) J_local[linear rows].
+class FramePositionCost : public CostTerm {
+ public:
+  FramePositionCost(const Robot& robot, const std::string& frame, const Vector& weight, const Vector& reference);
+  const Vector& reference() const { return reference_; }
+  void setReference(const Vector& reference);
+  const std::string& frameName() const { return frame_name_; }
+  bool needsKinematics() const override { return true; }
+
+ protected:
+  void residual(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const override;
+  bool hasIdentityJacobian() const override { return false; }
+  void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
+                        const StagePoint& x) const override;
+
+ private:
+  std::string frame_name_;
+  pinocchio::FrameIndex frame_;
+  Vector reference_;
+};
+
+/// 0.5 |log6(M_ref^{-1} M_frame(q))|²_W; J = Jlog6(M_ref^{-1} M) J_local. Weight order: linear, angular.
+class FramePlacementCost : public CostTerm {
+ public:
+  FramePlacementCost(const Robot& robot, const std::string& frame, const Vector& weight,
+                     const pinocchio::SE3& reference);
+  const pinocchio::SE3& reference() const { return reference_; }
+  void setReference(const pinocchio::SE3& reference);
+  const std::string& frameName() const { return frame_name_; }
+  bool needsKinematics() const override { return true; }
+  std::unique_ptr<CostData> createData(const Robot& robot) const override;
+
+ protected:
+  void residual(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const override;
+  bool hasIdentityJacobian() const override { return false; }
+  void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
+                        const StagePoint& x) const override;
+
+ private:
+  std::string frame_name_;
+  pinocchio::FrameIndex frame_;
+  pinocchio::SE3 reference_;
+  pinocchio::SE3 reference_inverse_;
+};
+
+}  // namespace kido

@@ -1,0 +1,43 @@
+#pragma once
+// The primal-dual iterate of the paper's Algorithm 1 and a Newton direction.
+
+#include <vector>
+
+#include "kido/robot/robot.hpp"
+
+namespace kido {
+
+/// Primal variables y_i = (q_i, v_i, a_i, u_i) (f_i empty for free motion) and multipliers: λ_i, γ_i of
+/// (3)/(4) (i = 0..N) and β_i of (2) (i < N).
+struct Solution {
+  Solution() = default;
+  Solution(int nq, int nv, int num_stages);
+  int numStages() const { return static_cast<int>(a.size()); }
+  std::vector<Vector> q, v;  ///< N + 1
+  std::vector<Vector> a, u;  ///< N
+  std::vector<Vector> beta;  ///< N
+  std::vector<Vector> lambda, gamma;  ///< N + 1
+};
+
+/// Newton direction of the primal variables and the new multipliers (full values, not increments: with a
+/// Gauss-Newton Hessian the KKT system is linear in the multipliers, so the Riccati costates are the new
+/// multipliers directly).
+struct Direction {
+  Direction() = default;
+  Direction(int nv, int num_stages);
+  std::vector<Vector> dq, dv;  ///< N + 1
+  std::vector<Vector> da, du;  ///< N
+  std::vector<Vector> beta;    ///< N
+  std::vector<Vector> lambda, gamma;  ///< N + 1
+};
+
+/// Throws std::invalid_argument unless the solution has N stages of the robot's sizes with finite entries.
+void checkSolution(const Solution& s, const Robot& robot, int num_stages);
+
+/// y ← y ⊕ α Δy for the primal variables (integrate on the configuration manifold) and
+/// μ ← μ + α (μ⁺ − μ) for the multipliers (Algorithm 1, lines 11–16).
+/// `scratch` (size nv) keeps the call free of heap allocation.
+void applyStep(const Robot& robot, const Solution& from, const Direction& d, double alpha, Solution& to,
+               Vector& scratch);
+
+}  // namespace kido

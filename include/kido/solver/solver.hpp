@@ -1,0 +1,112 @@
+#pragma once
+// The paper's IDRR solver (Algorithm 1): Newton iterations on the inverse-dynamics KKT system with the
+// torques condensed out, a Riccati recursion on the condensed system and a full or backtracking step.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kido/ocp/problem.hpp"
+#include "kido/riccati/riccati.hpp"
+#include "kido/solver/solution.hpp"
+#include "kido/solver/stage_kkt.hpp"
+
+namespace kido {
+
+enum class SolverStatus { Converged, MaxIterations, LineSearchFailed, NumericalFailure };
+const char* toString(SolverStatus status);
+
+struct SolverOptions {
+  int max_iterations = 100;
+  double kkt_tolerance = 1e-8;  ///< stop when the l2 norm of the KKT residual is at most this
+  int threads = 1;              ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
+  bool verbose = false;         ///< print an iteration table to stdout
+  bool line_search = true;      ///< backtracking on an l1 merit function; false: full Newton steps
+  double armijo = 1e-4;         ///< sufficient-decrease constant of the line search
+  double backtracking = 0.5;    ///< step reduction factor
+  double min_step = 1e-8;       ///< the line search fails below this step size
+  /// Throws std::invalid_argument on out-of-range values.
+  void check() const;
+};
+
+struct IterationStats {
+  int iteration = 0;
+  double cost = 0;
+  double kkt_error = 0;
+  double primal_residual = 0;  ///< l2 norm of (2)–(4)
+  double dual_residual = 0;    ///< l2 norm of (8)–(11)
+  double step_size = 0;        ///< step taken after this iterate (0 on the last row)
+  double time_ms = 0;          ///< wall time since the start of solve()
+};
+
+struct SolverResult {
+  SolverStatus status = SolverStatus::MaxIterations;
+  std::string reason;
+  int iterations = 0;  ///< Newton steps taken
+  double kkt_error = 0;
+  double cost = 0;
+  double primal_residual = 0;
+  double dual_residual = 0;
+  double solve_time_ms = 0;
+  std::vector<IterationStats> history;
+  bool converged() const { return status == SolverStatus::Converged; }
+};
+
+class Solver {
+ public:
+  /// Builds every workspace; the iterate starts at the initial state (see initializeFromInitialState).
+  explicit Solver(std::shared_ptr<const Problem> problem, SolverOptions options = {});
+
+  /// Newton iterations from the current iterate (warm start: the previous solution, or setInitialGuess).
+  SolverResult solve();
+  /// Every q_i = q̄, v_i = v̄, a_i = 0, u_i = ID(q̄, v̄, 0), multipliers 0 (the paper's Fig. 2 set-up).
+  void initializeFromInitialState();
+  /// Checks sizes and finiteness; multipliers of the guess are used as given.
+  void setInitialGuess(const Solution& guess);
+  const Solution& solution() const { return solution_; }
+  const Problem& problem() const { return *problem_; }
+  SolverOptions& options() { return options_; }
+  const SolverOptions& options() const { return options_; }
+
+  // --- one Newton iteration, step by step (tests, MPC) ------------------------------------------
+  /// Algorithm 1, lines 1–3 at the current iterate; returns the KKT error.
+  double evaluate();
+  /// Lines 4–9 after evaluate(): Riccati recursion and expansion. Returns false if some Q_ww is not
+  /// positive definite (then reason() says at which stage).
+  bool computeDirection();
+  const Direction& direction() const { return direction_; }
+  const StageKKTData& stageData(int i) const { return *stages_[i]; }
+  const RiccatiRecursion& riccati() const { return riccati_; }
+  double kktError() const { return kkt_error_; }
+  double primalResidual() const { return primal_residual_; }
+  double dualResidual() const { return dual_residual_; }
+  double cost() const { return cost_; }
+  const std::string& reason() const { return reason_; }
+
+  /// Feedback of the LQ subproblem at stage 0 at the last linearisation: Δa_0 = K Δx_0, K is n x 2n.
+  const Matrix& accelerationFeedbackGain() const { return riccati_.factor(0).K; }
+  /// Torque feedback Δu_0 = K_u Δx_0 with K_u = [ID_q, ID_v] + M K (from (19)), n x 2n.
+  Matrix torqueFeedbackGain() const;
+
+ private:
+  void rebuildIfProblemChanged();
+  void evaluateAt(const Solution& s);
+  double merit(double rho) const;
+  double meritDirectionalDerivative(double rho) const;
+  double lineSearch(double& rho);
+
+  std::shared_ptr<const Problem> problem_;
+  SolverOptions options_;
+  unsigned long structure_version_ = 0;
+  Solution solution_, trial_;
+  Direction direction_;
+  std::vector<std::unique_ptr<StageKKTData>> stages_;  // N + 1, the last is the terminal stage
+  RiccatiRecursion riccati_;
+  Vector initial_residual_;
+  std::vector<Vector> x_, w_, costate_;
+  Vector scratch_;
+  double kkt_error_ = 0, primal_residual_ = 0, dual_residual_ = 0, cost_ = 0, constraint_l1_ = 0;
+  std::string reason_;
+};
+
+}  // namespace kido

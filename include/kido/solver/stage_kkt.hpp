@@ -1,0 +1,52 @@
+#pragma once
+// Per-stage KKT evaluation and inverse-dynamics condensing: Algorithm 1, lines 1–3 (evaluateStage) and
+// lines 7–9 (expandStage). Every function touches only its own stage's data, so the solver runs them in
+// parallel over stages.
+
+#include <memory>
+#include <vector>
+
+#include "kido/ocp/problem.hpp"
+#include "kido/riccati/riccati.hpp"
+#include "kido/solver/solution.hpp"
+
+namespace kido {
+
+/// All workspace of one stage: robot data, cost data, derivatives, KKT residuals.
+struct StageKKTData {
+  StageKKTData(const Robot& robot, const std::vector<CostPtr>& costs, bool terminal);
+
+  RobotData robot;
+  std::vector<std::unique_ptr<CostData>> costs;
+  bool needs_kinematics = false;
+
+  double cost = 0;  ///< l(y_i) Δτ, or φ(q_N, v_N) on the terminal stage
+  Vector g;         ///< cost gradient over (q, v, a, u) (terminal: (q, v)), Δτ-scaled
+  Matrix H;         ///< Gauss-Newton cost Hessian, block diagonal: each cost depends on one variable
+  Matrix dID;       ///< [ID_q, ID_v, ID_a], n x 3n
+  Vector id_residual;     ///< ID(q, v, a) - u, of (2)
+  Vector state_residual;  ///< (4): (δ(q_i, q_{i+1}) + v_i Δτ, v_i - v_{i+1} + a_i Δτ)
+  Vector Lq, Lv, La, Lu;  ///< stationarity residuals (8)–(11)
+  Matrix HuuD;            ///< L_uu ID_ỹ, n x 3n, reused by expansion
+  Vector gu_plus_Huu_e;   ///< L_u + L_uu (ID - u)
+
+  double primal_squared = 0;  ///< squared norm of this stage's constraint residuals
+  double dual_squared = 0;    ///< squared norm of this stage's stationarity residuals
+  double constraint_l1 = 0;   ///< l1 norm of the constraint residuals (merit function)
+};
+
+/// Stage i < N: ID and its derivatives, cost value/gradient/Hessian, KKT residuals (2), (4), (9)–(11),
+/// and the condensed Hessian (21) and gradient (22) written into the LQ stage together with b_i of (18).
+void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq);
+
+/// Terminal stage: φ, its derivatives and (8); H_N, h_N of the LQ subproblem.
+void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Eigen::MatrixXd& H_N,
+                      Eigen::VectorXd& h_N);
+
+/// Recovers Δu_i from (19) and the new β_i from (16) once Δq_i, Δv_i, Δa_i are known.
+void expandStage(const Problem& problem, int i, const StageKKTData& data, Direction& d);
+
+/// Residual of the initial-state constraint (3) and Δx_0 that satisfies its linearisation (17).
+void initialStateResidual(const Problem& problem, const Solution& s, Vector& residual);
+
+}  // namespace kido

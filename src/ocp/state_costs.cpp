@@ -1,0 +1,59 @@
+#include "kido/ocp/state_costs.hpp"
+
+namespace kido {
+
+namespace {
+Vector zeroIfEmpty(const Vector& v, int size) { return v.size() == 0 ? Vector::Zero(size) : v; }
+}  // namespace
+
+ConfigurationCost::ConfigurationCost(const Robot& robot, const Vector& weight, const Vector& reference)
+    : CostTerm("ConfigurationCost", StageVariable::q, robot.nv(), weight), nq_(robot.nq()) {
+  setReference(reference);
+}
+
+void ConfigurationCost::setReference(const Vector& reference) {
+  checkVector(reference, nq_, name_ + " reference (a configuration, size nq)");
+  reference_ = reference;
+}
+
+void ConfigurationCost::residual(CostData& data, const Robot& robot, RobotData&, const StagePoint& x) const {
+  robot.subtract(x.q, reference_, data.r);
+}
+
+void ConfigurationCost::residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
+                                         const StagePoint& x) const {
+  // d(q ⊖ q_ref)/dq; the Jacobian with respect to q_ref is not needed, frame_jacobian is scratch.
+  auto unused = robot_data.frame_jacobian.topRows(robot.nv());
+  robot.subtractJacobians(x.q, reference_, data.J, unused);
+}
+
+TangentCost::TangentCost(std::string name, StageVariable variable, const Robot& robot, const Vector& weight,
+                         const Vector& reference)
+    : CostTerm(std::move(name), variable, robot.nv(), weight) {
+  setReference(zeroIfEmpty(reference, robot.nv()));
+}
+
+void TangentCost::setReference(const Vector& reference) {
+  checkVector(reference, residualSize(), name_ + " reference");
+  reference_ = reference;
+}
+
+void TangentCost::residual(CostData& data, const Robot&, RobotData&, const StagePoint& x) const {
+  switch (variable_) {
+    case StageVariable::v: data.r.noalias() = x.v - reference_; break;
+    case StageVariable::a: data.r.noalias() = x.a - reference_; break;
+    case StageVariable::u: data.r.noalias() = x.u - reference_; break;
+    case StageVariable::q: break;  // not constructible: configurations go through ConfigurationCost
+  }
+}
+
+VelocityCost::VelocityCost(const Robot& robot, const Vector& weight, const Vector& reference)
+    : TangentCost("VelocityCost", StageVariable::v, robot, weight, reference) {}
+
+AccelerationCost::AccelerationCost(const Robot& robot, const Vector& weight, const Vector& reference)
+    : TangentCost("AccelerationCost", StageVariable::a, robot, weight, reference) {}
+
+TorqueCost::TorqueCost(const Robot& robot, const Vector& weight, const Vector& reference)
+    : TangentCost("TorqueCost", StageVariable::u, robot, weight, reference) {}
+
+}  // namespace kido

@@ -1,0 +1,76 @@
+#include "kido/solver/dense_newton.hpp"
+
+#include <Eigen/LU>
+
+namespace kido {
+
+Direction solveDenseNewtonSystem(const Solver& solver) {
+  const Problem& problem = solver.problem();
+  const Robot& robot = problem.robot();
+  const Solution& s = solver.solution();
+  const int n = robot.nv(), N = problem.numStages();
+  const double dt = problem.timeStep();
+  const int np = 4 * n * N + 2 * n;  // primal: (q, v, a, u) per stage, (q, v) terminal
+  const int nd = 2 * n + 3 * n * N;  // dual: initial state, then (state equation, inverse dynamics) per stage
+  auto qi = [&](int i) { return 4 * n * i; };  // offset of q_i; v_i, a_i, u_i follow
+  Matrix K = Matrix::Zero(np + nd, np + nd);
+  Vector rhs = Vector::Zero(np + nd);
+  const Matrix I = Matrix::Identity(n, n);
+  Matrix d1(n, n), d0(n, n);
+  Vector r(n);
+
+  for (int i = 0; i <= N; ++i) {
+    const StageKKTData& st = solver.stageData(i);
+    const int ny = i < N ? 4 * n : 2 * n;
+    K.block(qi(i), qi(i), ny, ny) = st.H;
+    rhs.segment(qi(i), ny) = -st.g;
+  }
+  // Initial state (3), linearised as (17).
+  int row = np;
+  robot.subtractJacobians(problem.initialConfiguration(), s.q[0], d1, d0);
+  robot.subtract(problem.initialConfiguration(), s.q[0], r);
+  K.block(row, qi(0), n, n) = d0;
+  K.block(row + n, qi(0) + n, n, n) = -I;
+  rhs.segment(row, n) = -r;
+  rhs.segment(row + n, n) = -(problem.initialVelocity() - s.v[0]);
+  row += 2 * n;
+  for (int i = 0; i < N; ++i) {
+    // State equation (4), linearised as (18).
+    robot.subtractJacobians(s.q[i], s.q[i + 1], d1, d0);
+    robot.subtract(s.q[i], s.q[i + 1], r);
+    K.block(row, qi(i), n, n) = d1;
+    K.block(row, qi(i) + n, n, n) = dt * I;
+    K.block(row, qi(i + 1), n, n) = d0;
+    rhs.segment(row, n) = -(r + dt * s.v[i]);
+    K.block(row + n, qi(i) + n, n, n) = I;
+    K.block(row + n, qi(i) + 2 * n, n, n) = dt * I;
+    K.block(row + n, qi(i + 1) + n, n, n) = -I;
+    rhs.segment(row + n, n) = -(s.v[i] - s.v[i + 1] + dt * s.a[i]);
+    // Inverse dynamics (2) times Δτ, linearised as (19).
+    const StageKKTData& st = solver.stageData(i);
+    K.block(row + 2 * n, qi(i), n, 3 * n) = dt * st.dID;
+    K.block(row + 2 * n, qi(i) + 3 * n, n, n) = -dt * I;
+    rhs.segment(row + 2 * n, n) = -dt * st.id_residual;
+    row += 3 * n;
+  }
+  K.topRightCorner(np, nd) = K.bottomLeftCorner(nd, np).transpose();
+
+  const Vector z = K.fullPivLu().solve(rhs);
+  Direction d(n, N);
+  d.lambda[0] = z.segment(np, n);
+  d.gamma[0] = z.segment(np + n, n);
+  for (int i = 0; i <= N; ++i) {
+    d.dq[i] = z.segment(qi(i), n);
+    d.dv[i] = z.segment(qi(i) + n, n);
+    if (i == N) break;
+    d.da[i] = z.segment(qi(i) + 2 * n, n);
+    d.du[i] = z.segment(qi(i) + 3 * n, n);
+    const int m = np + 2 * n + 3 * n * i;
+    d.lambda[i + 1] = z.segment(m, n);
+    d.gamma[i + 1] = z.segment(m + n, n);
+    d.beta[i] = z.segment(m + 2 * n, n);
+  }
+  return d;
+}
+
+}  // namespace kido

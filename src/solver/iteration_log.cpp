@@ -1,0 +1,28 @@
+#include "kido/solver/iteration_log.hpp"
+
+#include <cstdio>
+
+namespace kido {
+
+void printIterationHeader(const Problem& problem, const SolverOptions& options) {
+  std::printf("kido IDRR: robot '%s', nv = %d, N = %d, T = %g s, threads = %d, %s\n",
+              problem.robot().name().c_str(), problem.robot().nv(), problem.numStages(), problem.horizon(),
+              options.threads, options.line_search ? "line search" : "full Newton steps");
+  std::printf("%4s  %14s  %9s  %9s  %9s  %9s  %10s\n", "iter", "objective", "kkt_error", "inf_pr", "inf_du",
+              "alpha", "time[ms]");
+  std::fflush(stdout);
+}
+
+void printIterationRow(const IterationStats& s) {
+  std::printf("%4d  %14.7e  %9.2e  %9.2e  %9.2e  %9.2e  %10.3f\n", s.iteration, s.cost, s.kkt_error,
+              s.primal_residual, s.dual_residual, s.step_size, s.time_ms);
+  std::fflush(stdout);
+}
+
+void printIterationSummary(const SolverResult& r) {
+  std::printf("status: %s (%s)\niterations: %d, KKT error: %.3e, cost: %.10e, time: %.3f ms\n",
+              toString(r.status), r.reason.c_str(), r.iterations, r.kkt_error, r.cost, r.solve_time_ms);
+  std::fflush(stdout);
+}
+
+}  // namespace kido

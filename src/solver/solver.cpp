@@ -1,0 +1,248 @@
+#include "kido/solver/solver.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "kido/solver/iteration_log.hpp"
+
+namespace kido {
+
+const char* toString(SolverStatus status) {
+  switch (status) {
+    case SolverStatus::Converged: return "converged";
+    case SolverStatus::MaxIterations: return "max_iterations";
+    case SolverStatus::LineSearchFailed: return "line_search_failed";
+    case SolverStatus::NumericalFailure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+void SolverOptions::check() const {
+  auto fail = [](const std::string& msg) { throw std::invalid_argument("kido.SolverOptions: " + msg); };
+  if (max_iterations < 0) fail("max_iterations must be >= 0");
+  if (!(kkt_tolerance > 0) || !std::isfinite(kkt_tolerance)) fail("kkt_tolerance must be finite and > 0");
+  if (threads < 1) fail("threads must be >= 1");
+  if (!(armijo > 0 && armijo < 0.5)) fail("armijo must be in (0, 0.5)");
+  if (!(backtracking > 0 && backtracking < 1)) fail("backtracking must be in (0, 1)");
+  if (!(min_step > 0 && min_step < 1)) fail("min_step must be in (0, 1)");
+}
+
+Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
+    : problem_(std::move(problem)),
+      options_(options),
+      riccati_(problem_ ? problem_->robot().nv() : 0, problem_ ? problem_->numStages() : 1,
+               problem_ ? problem_->timeStep() : 1.0) {
+  if (!problem_) throw std::invalid_argument("kido.Solver: problem is null");
+  options_.check();
+  if (!problem_->robot().hasEuclideanTangent())
+    throw std::invalid_argument(
+        "kido.Solver: the robot has joints whose configuration space is not a vector space (free-flyer, "
+        "spherical or planar joints); this version supports fixed-base robots with revolute, prismatic and "
+        "continuous joints");
+  const Robot& robot = problem_->robot();
+  const int n = robot.nv(), N = problem_->numStages();
+  solution_ = Solution(robot.nq(), n, N);
+  trial_ = solution_;
+  direction_ = Direction(n, N);
+  initial_residual_ = Vector::Zero(2 * n);
+  x_.assign(N + 1, Vector::Zero(2 * n));
+  w_.assign(N, Vector::Zero(n));
+  costate_.assign(N + 1, Vector::Zero(2 * n));
+  scratch_ = Vector::Zero(n);
+  rebuildIfProblemChanged();
+  initializeFromInitialState();
+}
+
+void Solver::rebuildIfProblemChanged() {
+  if (!stages_.empty() && structure_version_ == problem_->structureVersion()) return;
+  const int N = problem_->numStages();
+  stages_.clear();
+  for (int i = 0; i < N; ++i)
+    stages_.push_back(std::make_unique<StageKKTData>(problem_->robot(), problem_->runningCosts(i), false));
+  stages_.push_back(std::make_unique<StageKKTData>(problem_->robot(), problem_->terminalCosts(), true));
+  structure_version_ = problem_->structureVersion();
+}
+
+void Solver::initializeFromInitialState() {
+  const Robot& robot = problem_->robot();
+  const int N = problem_->numStages();
+  const Vector zero = Vector::Zero(robot.nv());
+  RobotData& data = stages_[0]->robot;
+  robot.rnea(data, problem_->initialConfiguration(), problem_->initialVelocity(), zero);
+  for (int i = 0; i <= N; ++i) {
+    solution_.q[i] = problem_->initialConfiguration();
+    solution_.v[i] = problem_->initialVelocity();
+    solution_.lambda[i].setZero();
+    solution_.gamma[i].setZero();
+    if (i == N) break;
+    solution_.a[i].setZero();
+    solution_.u[i] = data.pin.tau;
+    solution_.beta[i].setZero();
+  }
+}
+
+void Solver::setInitialGuess(const Solution& guess) {
+  checkSolution(guess, problem_->robot(), problem_->numStages());
+  solution_ = guess;
+  for (auto& q : solution_.q) q = problem_->robot().normalize(q);
+}
+
+void Solver::evaluateAt(const Solution& s) {
+  const int N = problem_->numStages();
+  const int threads = options_.threads;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+  for (int i = 0; i <= N; ++i) {
+    if (i < N)
+      evaluateStage(*problem_, i, s, *stages_[i], riccati_.stage(i));
+    else
+      evaluateTerminal(*problem_, s, *stages_[N], riccati_.terminalHessian(), riccati_.terminalGradient());
+  }
+  initialStateResidual(*problem_, s, initial_residual_);
+  // Serial reduction in a fixed order, so any thread count gives the same numbers.
+  double primal = initial_residual_.squaredNorm(), dual = 0, cost = 0, l1 = initial_residual_.lpNorm<1>();
+  for (const auto& st : stages_) {
+    primal += st->primal_squared;
+    dual += st->dual_squared;
+    cost += st->cost;
+    l1 += st->constraint_l1;
+  }
+  primal_residual_ = std::sqrt(primal);
+  dual_residual_ = std::sqrt(dual);
+  kkt_error_ = std::sqrt(primal + dual);
+  cost_ = cost;
+  constraint_l1_ = l1;
+}
+
+double Solver::evaluate() {
+  rebuildIfProblemChanged();
+  evaluateAt(solution_);
+  return kkt_error_;
+}
+
+bool Solver::computeDirection() {
+  const int failed_stage = riccati_.backward();
+  if (failed_stage >= 0) {
+    std::ostringstream msg;
+    msg << "Riccati recursion: Q_ww is not positive definite at stage " << failed_stage
+        << " (add a positive torque or acceleration cost)";
+    reason_ = msg.str();
+    return false;
+  }
+  const int n = problem_->robot().nv(), N = problem_->numStages();
+  // (17): Δq_0 = δ(q̄, q_0), Δv_0 = v̄ - v_0 (δ_{q_0} = -I).
+  riccati_.forward(initial_residual_, x_, w_, costate_);
+  for (int i = 0; i <= N; ++i) {
+    direction_.dq[i] = x_[i].head(n);
+    direction_.dv[i] = x_[i].tail(n);
+    direction_.lambda[i] = costate_[i].head(n);
+    direction_.gamma[i] = costate_[i].tail(n);
+    if (i < N) direction_.da[i] = w_[i];
+  }
+  const int threads = options_.threads;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+  for (int i = 0; i < N; ++i) expandStage(*problem_, i, *stages_[i], direction_);
+  return true;
+}
+
+double Solver::merit(double rho) const { return cost_ + rho * constraint_l1_; }
+
+double Solver::meritDirectionalDerivative(double rho) const {
+  // D φ = ∇J·Δy - ρ |c|_1, since the Newton step satisfies the linearised constraints.
+  const int n = problem_->robot().nv(), N = problem_->numStages();
+  double slope = 0;
+  for (int i = 0; i <= N; ++i) {
+    const Vector& g = stages_[i]->g;
+    slope += g.segment(0, n).dot(direction_.dq[i]) + g.segment(n, n).dot(direction_.dv[i]);
+    if (i < N) slope += g.segment(2 * n, n).dot(direction_.da[i]) + g.segment(3 * n, n).dot(direction_.du[i]);
+  }
+  return slope - rho * constraint_l1_;
+}
+
+double Solver::lineSearch(double& rho) {
+  // l1 exact-penalty merit with Armijo backtracking: a penalty above the largest new multiplier makes
+  // the Newton direction a descent direction of the merit (Nocedal & Wright, Thm. 18.2).
+  const int N = problem_->numStages();
+  double max_multiplier = 0;
+  for (int i = 0; i <= N; ++i) {
+    max_multiplier = std::max({max_multiplier, direction_.lambda[i].lpNorm<Eigen::Infinity>(),
+                               direction_.gamma[i].lpNorm<Eigen::Infinity>()});
+    if (i < N) max_multiplier = std::max(max_multiplier, direction_.beta[i].lpNorm<Eigen::Infinity>());
+  }
+  rho = std::max(rho, 1.1 * max_multiplier + 1e-6);
+  const double phi0 = merit(rho);
+  const double slope = meritDirectionalDerivative(rho);
+  for (double alpha = 1.0; alpha >= options_.min_step; alpha *= options_.backtracking) {
+    applyStep(problem_->robot(), solution_, direction_, alpha, trial_, scratch_);
+    evaluateAt(trial_);
+    const double phi = merit(rho);
+    if (!options_.line_search || phi <= phi0 + options_.armijo * alpha * std::min(slope, 0.0)) {
+      std::swap(solution_, trial_);
+      return alpha;
+    }
+  }
+  evaluateAt(solution_);
+  return 0;
+}
+
+SolverResult Solver::solve() {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto elapsed_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); };
+  options_.check();
+  SolverResult result;
+  result.history.reserve(options_.max_iterations + 1);
+  if (options_.verbose) printIterationHeader(*problem_, options_);
+  double rho = 0;
+  evaluate();
+  for (int k = 0;; ++k) {
+    IterationStats stats{k, cost_, kkt_error_, primal_residual_, dual_residual_, 0.0, 0.0};
+    bool stop = true;
+    if (!std::isfinite(kkt_error_)) {
+      result.status = SolverStatus::NumericalFailure;
+      result.reason = "the KKT residual is not finite (NaN or inf in the dynamics or costs)";
+    } else if (kkt_error_ <= options_.kkt_tolerance) {
+      result.status = SolverStatus::Converged;
+      result.reason = "KKT error below tolerance";
+      riccati_.backward();  // feedback gain at the solution itself
+    } else if (k == options_.max_iterations) {
+      result.status = SolverStatus::MaxIterations;
+      result.reason = "maximum number of iterations reached";
+    } else if (!computeDirection()) {
+      result.status = SolverStatus::NumericalFailure;
+      result.reason = reason_;
+    } else {
+      stats.step_size = lineSearch(rho);
+      if (stats.step_size == 0) {
+        result.status = SolverStatus::LineSearchFailed;
+        result.reason = "no step size above min_step decreases the merit function";
+      } else {
+        stop = false;
+        ++result.iterations;
+      }
+    }
+    stats.time_ms = elapsed_ms();
+    result.history.push_back(stats);
+    if (options_.verbose) printIterationRow(stats);
+    if (stop) break;
+  }
+  result.kkt_error = kkt_error_;
+  result.cost = cost_;
+  result.primal_residual = primal_residual_;
+  result.dual_residual = dual_residual_;
+  result.solve_time_ms = elapsed_ms();
+  reason_ = result.reason;
+  if (options_.verbose) printIterationSummary(result);
+  return result;
+}
+
+Matrix Solver::torqueFeedbackGain() const {
+  const int n = problem_->robot().nv();
+  const StageKKTData& s0 = *stages_[0];
+  Matrix Ku = s0.dID.leftCols(2 * n);
+  Ku.noalias() += s0.dID.rightCols(n) * accelerationFeedbackGain();
+  return Ku;
+}
+
+}  // namespace kido
