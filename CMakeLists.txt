@@ -5,7 +5,12 @@ project(kido VERSION 0.1.0 LANGUAGES CXX)
 # scikit-build-core, the Python extension module. Tests and the C++ example are a separate CMake project
 # (tests/cpp) that consumes the installed package through find_package(kido), as a user would.
 
-option(KIDO_BUILD_PYTHON "Build the Python extension module" ${SKBUILD})
+if(SKBUILD)
+  set(KIDO_PYTHON_DEFAULT ON)
+else()
+  set(KIDO_PYTHON_DEFAULT OFF)
+endif()
+option(KIDO_BUILD_PYTHON "Build the Python extension module" ${KIDO_PYTHON_DEFAULT})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -20,6 +25,13 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# pinocchio, Eigen and Boost come from the pin/cmeel wheels of the Python environment that builds kido.
+if(SKBUILD)
+  find_package(Python COMPONENTS Interpreter REQUIRED)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])"
+                  OUTPUT_VARIABLE KIDO_PURELIB OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND CMAKE_PREFIX_PATH "${KIDO_PURELIB}/cmeel.prefix")
+endif()
 find_package(pinocchio CONFIG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 

@@ -22,6 +22,12 @@ void Robot::integrate(const ConstVectorRef& q, const ConstVectorRef& dv, VectorR
   pinocchio::integrate(*model_, q, dv, out);
 }
 
+void Robot::integrateJacobians(const ConstVectorRef& q, const ConstVectorRef& dv, MatrixRef d_dq,
+                               MatrixRef d_ddv) const {
+  pinocchio::dIntegrate(*model_, q, dv, d_dq, pinocchio::ARG0);
+  pinocchio::dIntegrate(*model_, q, dv, d_ddv, pinocchio::ARG1);
+}
+
 Vector Robot::neutralConfiguration() const { return pinocchio::neutral(*model_); }
 
 Vector Robot::randomConfiguration() const {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -173,11 +174,17 @@ double Solver::lineSearch(double& rho) {
   rho = std::max(rho, 1.1 * max_multiplier + 1e-6);
   const double phi0 = merit(rho);
   const double slope = meritDirectionalDerivative(rho);
+  const double kkt0 = kkt_error_;
+  // Near the solution the merit decrease falls below round-off; a step that reduces the KKT error itself
+  // is then accepted too (the second criterion of a filter on (merit, KKT error)).
+  const double roundoff = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + std::abs(phi0));
   for (double alpha = 1.0; alpha >= options_.min_step; alpha *= options_.backtracking) {
     applyStep(problem_->robot(), solution_, direction_, alpha, trial_, scratch_);
     evaluateAt(trial_);
     const double phi = merit(rho);
-    if (!options_.line_search || phi <= phi0 + options_.armijo * alpha * std::min(slope, 0.0)) {
+    const bool armijo = phi <= phi0 + options_.armijo * alpha * std::min(slope, 0.0) + roundoff;
+    const bool kkt_decrease = kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
+    if (!options_.line_search || armijo || kkt_decrease) {
       std::swap(solution_, trial_);
       return alpha;
     }

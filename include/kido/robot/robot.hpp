@@ -67,6 +67,8 @@ class Robot {
   void subtractJacobians(const ConstVectorRef& q1, const ConstVectorRef& q0, MatrixRef d_dq1,
                          MatrixRef d_dq0) const;
   void integrate(const ConstVectorRef& q, const ConstVectorRef& dv, VectorRef out) const;
+  /// Jacobians of integrate(q, dv) with respect to q (in the tangent space) and dv.
+  void integrateJacobians(const ConstVectorRef& q, const ConstVectorRef& dv, MatrixRef d_dq, MatrixRef d_ddv) const;
   Vector neutralConfiguration() const;
   Vector randomConfiguration() const;
   Vector lowerPositionLimit() const { return model_->lowerPositionLimit; }

@@ -56,6 +56,8 @@ class Solver {
  public:
   /// Builds every workspace; the iterate starts at the initial state (see initializeFromInitialState).
   explicit Solver(std::shared_ptr<const Problem> problem, SolverOptions options = {});
+  Solver(const Solver&) = delete;  // owns per-stage workspaces; build another Solver instead
+  Solver& operator=(const Solver&) = delete;
 
   /// Newton iterations from the current iterate (warm start: the previous solution, or setInitialGuess).
   SolverResult solve();

@@ -1,0 +1,178 @@
+#include <nanobind/eigen/dense.h>
+#include <nanobind/nanobind.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/shared_ptr.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <sstream>
+
+#include "kido/solver/solver.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace kido::python {
+
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+RowMatrix stack(const std::vector<Vector>& rows) {
+  RowMatrix M(rows.size(), rows.empty() ? 0 : rows.front().size());
+  for (std::size_t i = 0; i < rows.size(); ++i) M.row(i) = rows[i].transpose();
+  return M;
+}
+
+std::vector<Vector> unstack(const RowMatrix& M, Eigen::Index rows, Eigen::Index cols, const char* name) {
+  if (M.rows() != rows || M.cols() != cols) {
+    std::ostringstream msg;
+    msg << "initial guess: " << name << " must have shape (" << rows << ", " << cols << "), got (" << M.rows()
+        << ", " << M.cols() << ")";
+    throw std::invalid_argument(msg.str());
+  }
+  std::vector<Vector> out(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) out[i] = M.row(i).transpose();
+  return out;
+}
+
+/// What solve() hands to Python: the C++ result plus copies of the trajectories and feedback gains.
+struct PyResult {
+  SolverResult result;
+  RowMatrix q, v, a, u, beta, lambda, gamma;
+  Matrix K_a, K_u;
+};
+
+PyResult makeResult(const Solver& solver, SolverResult r) {
+  const Solution& s = solver.solution();
+  return PyResult{std::move(r),     stack(s.q),     stack(s.v),     stack(s.a),
+                  stack(s.u),       stack(s.beta),  stack(s.lambda), stack(s.gamma),
+                  solver.accelerationFeedbackGain(), solver.torqueFeedbackGain()};
+}
+
+nb::dict historyDict(const SolverResult& r) {
+  const std::size_t n = r.history.size();
+  Vector iteration(n), cost(n), kkt(n), primal(n), dual(n), step(n), time(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const IterationStats& s = r.history[k];
+    iteration[k] = s.iteration;
+    cost[k] = s.cost;
+    kkt[k] = s.kkt_error;
+    primal[k] = s.primal_residual;
+    dual[k] = s.dual_residual;
+    step[k] = s.step_size;
+    time[k] = s.time_ms;
+  }
+  nb::dict d;
+  d["iteration"] = iteration;
+  d["cost"] = cost;
+  d["kkt_error"] = kkt;
+  d["primal_residual"] = primal;
+  d["dual_residual"] = dual;
+  d["step_size"] = step;
+  d["time_ms"] = time;
+  return d;
+}
+
+void setGuess(Solver& solver, const std::optional<RowMatrix>& q, const std::optional<RowMatrix>& v,
+              const std::optional<RowMatrix>& a, const std::optional<RowMatrix>& u) {
+  const Robot& robot = solver.problem().robot();
+  const Eigen::Index N = solver.problem().numStages();
+  Solution guess = solver.solution();
+  if (q) guess.q = unstack(*q, N + 1, robot.nq(), "q");
+  if (v) guess.v = unstack(*v, N + 1, robot.nv(), "v");
+  if (a) guess.a = unstack(*a, N, robot.nv(), "a");
+  if (u) guess.u = unstack(*u, N, robot.nv(), "u");
+  solver.setInitialGuess(guess);
+}
+
+}  // namespace
+
+void bindSolver(nb::module_& m) {
+  nb::class_<SolverOptions>(m, "SolverOptions", "Options of kido.Solver.")
+      .def(nb::init<>())
+      .def_rw("max_iterations", &SolverOptions::max_iterations)
+      .def_rw("kkt_tolerance", &SolverOptions::kkt_tolerance, "Stop when the KKT error (l2 norm) is at most this.")
+      .def_rw("threads", &SolverOptions::threads, "OpenMP threads over stages (Algorithm 1, lines 1–3, 7–9).")
+      .def_rw("verbose", &SolverOptions::verbose, "Print an iteration table.")
+      .def_rw("line_search", &SolverOptions::line_search,
+              "Backtracking on an l1 merit function (True) or full Newton steps (False).")
+      .def_rw("armijo", &SolverOptions::armijo)
+      .def_rw("backtracking", &SolverOptions::backtracking)
+      .def_rw("min_step", &SolverOptions::min_step)
+      .def("__repr__", [](const SolverOptions& o) {
+        std::ostringstream s;
+        s << "kido.SolverOptions(max_iterations=" << o.max_iterations << ", kkt_tolerance=" << o.kkt_tolerance
+          << ", threads=" << o.threads << ", verbose=" << (o.verbose ? "True" : "False")
+          << ", line_search=" << (o.line_search ? "True" : "False") << ")";
+        return s.str();
+      });
+
+  nb::class_<PyResult>(m, "SolverResult", "Outcome of Solver.solve(): status, statistics and trajectories.")
+      .def_prop_ro("status", [](const PyResult& r) { return std::string(toString(r.result.status)); },
+                   "'converged', 'max_iterations', 'line_search_failed' or 'numerical_failure'.")
+      .def_prop_ro("converged", [](const PyResult& r) { return r.result.converged(); })
+      .def_prop_ro("reason", [](const PyResult& r) { return r.result.reason; })
+      .def_prop_ro("iterations", [](const PyResult& r) { return r.result.iterations; })
+      .def_prop_ro("kkt_error", [](const PyResult& r) { return r.result.kkt_error; })
+      .def_prop_ro("cost", [](const PyResult& r) { return r.result.cost; })
+      .def_prop_ro("primal_residual", [](const PyResult& r) { return r.result.primal_residual; })
+      .def_prop_ro("dual_residual", [](const PyResult& r) { return r.result.dual_residual; })
+      .def_prop_ro("solve_time_ms", [](const PyResult& r) { return r.result.solve_time_ms; })
+      .def_prop_ro("history", [](const PyResult& r) { return historyDict(r.result); },
+                   "Per-iteration statistics as a dict of arrays (iteration, cost, kkt_error, primal_residual,\n"
+                   "dual_residual, step_size, time_ms).")
+      .def_ro("q", &PyResult::q, "Configurations, shape (N+1, nq).")
+      .def_ro("v", &PyResult::v, "Velocities, shape (N+1, nv).")
+      .def_ro("a", &PyResult::a, "Accelerations, shape (N, nv).")
+      .def_ro("u", &PyResult::u, "Torques, shape (N, nv).")
+      .def_ro("beta", &PyResult::beta, "Multipliers of the inverse dynamics (2), shape (N, nv).")
+      .def_ro("lam", &PyResult::lambda, "Multipliers λ of (3)/(4), shape (N+1, nv).")
+      .def_ro("gamma", &PyResult::gamma, "Multipliers γ of (3)/(4), shape (N+1, nv).")
+      .def_ro("acceleration_gain", &PyResult::K_a, "Δa_0 = K Δx_0 at stage 0, shape (nv, 2 nv).")
+      .def_ro("torque_gain", &PyResult::K_u, "Δu_0 = K Δx_0 at stage 0, shape (nv, 2 nv), x = (q, v).")
+      .def("__repr__", [](const PyResult& r) {
+        std::ostringstream s;
+        s << "kido.SolverResult(status='" << toString(r.result.status) << "', iterations=" << r.result.iterations
+          << ", kkt_error=" << r.result.kkt_error << ", cost=" << r.result.cost << ")";
+        return s.str();
+      });
+
+  nb::class_<Solver>(m, "Solver",
+                     "The paper's IDRR solver: Newton's method on the inverse-dynamics KKT system with the\n"
+                     "torques condensed out and a Riccati recursion (Algorithm 1).")
+      .def("__init__",
+           [](Solver* self, std::shared_ptr<Problem> problem, const std::optional<SolverOptions>& options) {
+             new (self) Solver(problem, options ? *options : SolverOptions());
+           },
+           "problem"_a, "options"_a = nb::none())
+      .def(
+          "solve",
+          [](Solver& s) {
+            SolverResult r;
+            {
+              nb::gil_scoped_release release;
+              r = s.solve();
+            }
+            return makeResult(s, std::move(r));
+          },
+          "Newton iterations from the current iterate: the initial state on the first call, the previous\n"
+          "solution afterwards (warm start), or what set_initial_guess() gave.")
+      .def("set_initial_guess", &setGuess, "q"_a = nb::none(), "v"_a = nb::none(), "a"_a = nb::none(),
+           "u"_a = nb::none(),
+           "Sets (some of) the trajectories the next solve() starts from; q, v: (N+1, n), a, u: (N, nv).")
+      .def("reset", &Solver::initializeFromInitialState,
+           "Back to q_i = q0, v_i = v0, a_i = 0, u_i = ID(q0, v0, 0), multipliers 0.")
+      .def_prop_rw(
+          "options", [](Solver& s) -> SolverOptions& { return s.options(); },
+          [](Solver& s, const SolverOptions& o) {
+            o.check();
+            s.options() = o;
+          },
+          nb::rv_policy::reference_internal,
+          "The solver's options (changes apply to the next solve(); they are checked then).")
+      .def("kkt_error", [](Solver& s) { return s.evaluate(); },
+           "KKT error of (2)–(4), (8)–(11) at the current iterate.");
+}
+
+}  // namespace kido::python

@@ -1,0 +1,18 @@
+// kido._kido: Python bindings of the C++ core. Numpy arrays in and out; C++ std::invalid_argument
+// becomes ValueError.
+#include <nanobind/nanobind.h>
+
+namespace nb = nanobind;
+
+namespace kido::python {
+void bindRobot(nb::module_& m);
+void bindOcp(nb::module_& m);
+void bindSolver(nb::module_& m);
+}  // namespace kido::python
+
+NB_MODULE(_kido, m) {
+  m.doc() = "kido: inverse-dynamics based optimal control for rigid-body robots (C++ core)";
+  kido::python::bindRobot(m);
+  kido::python::bindOcp(m);
+  kido::python::bindSolver(m);
+}

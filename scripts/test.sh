@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Sets up kido and runs every test: C++ (GoogleTest through ctest, against the installed CMake package),
+# the benchmark's quick mode, and Python (pytest).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+
+if [ ! -f /usr/include/gtest/gtest.h ] && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+  apt-get update -q >/dev/null && apt-get install -y -q libgtest-dev >/dev/null
+fi
+
+prefix=$(.venv/bin/python -m kido --cmake-prefix-path)
+cmake -S tests/cpp -B build/tests-cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix"
+cmake --build build/tests-cpp -j2
+(cd build/tests-cpp && ctest --output-on-failure)
+
+if [ -f bench/run.sh ]; then
+  KIDO_CMAKE_PREFIX="$prefix" bash bench/run.sh --quick
+fi
+
+.venv/bin/python -m pytest tests/python -q
