@@ -97,6 +97,9 @@ void bindSolver(nb::module_& m) {
       .def_rw("verbose", &SolverOptions::verbose, "Print an iteration table.")
       .def_rw("line_search", &SolverOptions::line_search,
               "Backtracking on an l1 merit function (True) or full Newton steps (False).")
+      .def_rw("exact_hessian", &SolverOptions::exact_hessian,
+              "False: the paper's Gauss-Newton Hessian. True: add the inverse-dynamics term β^T ∇²ID Δτ\n"
+              "(second-order RNEA derivatives; costlier iterations, much faster local convergence).")
       .def_rw("armijo", &SolverOptions::armijo)
       .def_rw("backtracking", &SolverOptions::backtracking)
       .def_rw("min_step", &SolverOptions::min_step)
@@ -162,7 +165,7 @@ void bindSolver(nb::module_& m) {
            "u"_a = nb::none(),
            "Sets (some of) the trajectories the next solve() starts from; q, v: (N+1, n), a, u: (N, nv).")
       .def("reset", &Solver::initializeFromInitialState,
-           "Back to q_i = q0, v_i = v0, a_i = 0, u_i = ID(q0, v0, 0), multipliers 0.")
+           "Back to q_i = q0, v_i = v0, a_i = 0, u_i = 0, multipliers 0 (the paper's initialisation).")
       .def_prop_rw(
           "options", [](Solver& s) -> SolverOptions& { return s.options(); },
           [](Solver& s, const SolverOptions& o) {

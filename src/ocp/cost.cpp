@@ -33,7 +33,10 @@ void CostTerm::setWeight(const Vector& weight) {
 }
 
 std::unique_ptr<CostData> CostTerm::createData(const Robot& robot) const {
-  return std::make_unique<CostData>(residualSize(), robot.nv());
+  auto data = std::make_unique<CostData>(residualSize(), robot.nv());
+  // calcDiff skips residualJacobian for identity Jacobians; J must still be what it documents.
+  if (hasIdentityJacobian()) data->J.setIdentity();
+  return data;
 }
 
 double CostTerm::calc(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const {

@@ -64,8 +64,10 @@ void Problem::clearCosts() {
 }
 
 void Problem::setInitialState(const Vector& q0, const Vector& v0) {
-  robot_->checkConfiguration(q0, "initial configuration q0");
-  robot_->checkTangent(v0, "initial velocity v0");
+  // Called every MPC period: build the checks' message strings (heap) only when a check fails.
+  if (q0.size() != robot_->nq() || !q0.allFinite())
+    robot_->checkConfiguration(q0, "initial configuration q0");
+  if (v0.size() != robot_->nv() || !v0.allFinite()) robot_->checkTangent(v0, "initial velocity v0");
   q0_ = q0;
   v0_ = v0;
 }

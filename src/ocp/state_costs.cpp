@@ -4,6 +4,11 @@ namespace kido {
 
 namespace {
 Vector zeroIfEmpty(const Vector& v, int size) { return v.size() == 0 ? Vector::Zero(size) : v; }
+
+struct ConfigurationCostData : CostData {
+  explicit ConfigurationCostData(int nv) : CostData(nv, nv), d_dref(Matrix::Zero(nv, nv)) {}
+  Matrix d_dref;  // d(q ⊖ q_ref)/dq_ref: computed alongside d/dq by subtractJacobians, not needed
+};
 }  // namespace
 
 ConfigurationCost::ConfigurationCost(const Robot& robot, const Vector& weight, const Vector& reference)
@@ -20,11 +25,15 @@ void ConfigurationCost::residual(CostData& data, const Robot& robot, RobotData&,
   robot.subtract(x.q, reference_, data.r);
 }
 
-void ConfigurationCost::residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
+std::unique_ptr<CostData> ConfigurationCost::createData(const Robot& robot) const {
+  return std::make_unique<ConfigurationCostData>(robot.nv());
+}
+
+void ConfigurationCost::residualJacobian(CostData& data, const Robot& robot, RobotData&,
                                          const StagePoint& x) const {
-  // d(q ⊖ q_ref)/dq; the Jacobian with respect to q_ref is not needed, frame_jacobian is scratch.
-  auto unused = robot_data.frame_jacobian.topRows(robot.nv());
-  robot.subtractJacobians(x.q, reference_, data.J, unused);
+  // d(q ⊖ q_ref)/dq. The Jacobian with respect to q_ref goes to an nv x nv scratch of the cost's data (it
+  // used to go to the 6 x nv frame_jacobian, overrunning it for nv > 6).
+  robot.subtractJacobians(x.q, reference_, data.J, static_cast<ConfigurationCostData&>(data).d_dref);
 }
 
 TangentCost::TangentCost(std::string name, StageVariable variable, const Robot& robot, const Vector& weight,

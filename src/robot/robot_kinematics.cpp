@@ -14,6 +14,9 @@ void Robot::subtract(const ConstVectorRef& q1, const ConstVectorRef& q0, VectorR
 
 void Robot::subtractJacobians(const ConstVectorRef& q1, const ConstVectorRef& q0, MatrixRef d_dq1,
                               MatrixRef d_dq0) const {
+  // dDifference writes only the joints' diagonal blocks; the rest must be zero, not left as it was.
+  d_dq1.setZero();
+  d_dq0.setZero();
   pinocchio::dDifference(*model_, q0, q1, d_dq1, pinocchio::ARG1);
   pinocchio::dDifference(*model_, q0, q1, d_dq0, pinocchio::ARG0);
 }
@@ -24,6 +27,9 @@ void Robot::integrate(const ConstVectorRef& q, const ConstVectorRef& dv, VectorR
 
 void Robot::integrateJacobians(const ConstVectorRef& q, const ConstVectorRef& dv, MatrixRef d_dq,
                                MatrixRef d_ddv) const {
+  // As dDifference, dIntegrate writes only the joints' diagonal blocks.
+  d_dq.setZero();
+  d_ddv.setZero();
   pinocchio::dIntegrate(*model_, q, dv, d_dq, pinocchio::ARG0);
   pinocchio::dIntegrate(*model_, q, dv, d_ddv, pinocchio::ARG1);
 }

@@ -10,6 +10,20 @@
 
 namespace kido {
 
+namespace {
+// f(0), ..., f(count - 1), on `threads` OpenMP threads. One thread runs a plain loop: an OpenMP region
+// with a false if() clause still builds a team, and libgomp heap-allocates it on every such region.
+template <class F>
+void forEachStage(int count, int threads, F&& f) {
+  if (threads > 1) {
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int i = 0; i < count; ++i) f(i);
+  } else {
+    for (int i = 0; i < count; ++i) f(i);
+  }
+}
+}  // namespace
+
 const char* toString(SolverStatus status) {
   switch (status) {
     case SolverStatus::Converged: return "converged";
@@ -67,11 +81,10 @@ void Solver::rebuildIfProblemChanged() {
 }
 
 void Solver::initializeFromInitialState() {
-  const Robot& robot = problem_->robot();
+  // The paper's Fig. 2 initialisation: every (q_i, v_i) at the initial state, a_i = 0, u_i = 0 and all
+  // multipliers 0. The first Newton step makes u consistent with (2) whatever u was (u enters the
+  // condensed system only through ID - u and L_u, whose combination is independent of u).
   const int N = problem_->numStages();
-  const Vector zero = Vector::Zero(robot.nv());
-  RobotData& data = stages_[0]->robot;
-  robot.rnea(data, problem_->initialConfiguration(), problem_->initialVelocity(), zero);
   for (int i = 0; i <= N; ++i) {
     solution_.q[i] = problem_->initialConfiguration();
     solution_.v[i] = problem_->initialVelocity();
@@ -79,7 +92,7 @@ void Solver::initializeFromInitialState() {
     solution_.gamma[i].setZero();
     if (i == N) break;
     solution_.a[i].setZero();
-    solution_.u[i] = data.pin.tau;
+    solution_.u[i].setZero();
     solution_.beta[i].setZero();
   }
 }
@@ -90,16 +103,14 @@ void Solver::setInitialGuess(const Solution& guess) {
   for (auto& q : solution_.q) q = problem_->robot().normalize(q);
 }
 
-void Solver::evaluateAt(const Solution& s) {
+void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
   const int N = problem_->numStages();
-  const int threads = options_.threads;
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
-  for (int i = 0; i <= N; ++i) {
+  forEachStage(N + 1, options_.threads, [&](int i) {
     if (i < N)
-      evaluateStage(*problem_, i, s, *stages_[i], riccati_.stage(i));
+      evaluateStage(*problem_, i, s, *stages_[i], riccati_.stage(i), exact_hessian);
     else
       evaluateTerminal(*problem_, s, *stages_[N], riccati_.terminalHessian(), riccati_.terminalGradient());
-  }
+  });
   initialStateResidual(*problem_, s, initial_residual_);
   // Serial reduction in a fixed order, so any thread count gives the same numbers.
   double primal = initial_residual_.squaredNorm(), dual = 0, cost = 0, l1 = initial_residual_.lpNorm<1>();
@@ -118,7 +129,7 @@ void Solver::evaluateAt(const Solution& s) {
 
 double Solver::evaluate() {
   rebuildIfProblemChanged();
-  evaluateAt(solution_);
+  evaluateAt(solution_, options_.exact_hessian);
   return kkt_error_;
 }
 
@@ -141,10 +152,13 @@ bool Solver::computeDirection() {
     direction_.gamma[i] = costate_[i].tail(n);
     if (i < N) direction_.da[i] = w_[i];
   }
-  const int threads = options_.threads;
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
-  for (int i = 0; i < N; ++i) expandStage(*problem_, i, *stages_[i], direction_);
+  forEachStage(N, options_.threads, [&](int i) { expandStage(*problem_, i, *stages_[i], direction_); });
   return true;
+}
+
+bool Solver::gaussNewtonDirection() {
+  evaluateAt(solution_, false);
+  return computeDirection();
 }
 
 double Solver::merit(double rho) const { return cost_ + rho * constraint_l1_; }
@@ -180,7 +194,7 @@ double Solver::lineSearch(double& rho) {
   const double roundoff = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + std::abs(phi0));
   for (double alpha = 1.0; alpha >= options_.min_step; alpha *= options_.backtracking) {
     applyStep(problem_->robot(), solution_, direction_, alpha, trial_, scratch_);
-    evaluateAt(trial_);
+    evaluateAt(trial_, options_.exact_hessian);
     const double phi = merit(rho);
     const bool armijo = phi <= phi0 + options_.armijo * alpha * std::min(slope, 0.0) + roundoff;
     const bool kkt_decrease = kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
@@ -189,7 +203,7 @@ double Solver::lineSearch(double& rho) {
       return alpha;
     }
   }
-  evaluateAt(solution_);
+  evaluateAt(solution_, options_.exact_hessian);
   return 0;
 }
 
@@ -216,7 +230,7 @@ SolverResult Solver::solve() {
     } else if (k == options_.max_iterations) {
       result.status = SolverStatus::MaxIterations;
       result.reason = "maximum number of iterations reached";
-    } else if (!computeDirection()) {
+    } else if (!computeDirection() && !(options_.exact_hessian && gaussNewtonDirection())) {
       result.status = SolverStatus::NumericalFailure;
       result.reason = reason_;
     } else {

@@ -25,6 +25,7 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
   Lu = Vector::Zero(terminal ? 0 : n);
   HuuD = Matrix::Zero(n, 3 * n);
   gu_plus_Huu_e = Vector::Zero(n);
+  beta_dt = Vector::Zero(n);
 }
 
 namespace {
@@ -44,7 +45,8 @@ double evaluateCosts(const std::vector<CostPtr>& terms, const Robot& robot, cons
 
 }  // namespace
 
-void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq) {
+void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
+                   bool exact_hessian) {
   const Robot& robot = problem.robot();
   const int n = robot.nv();
   const double dt = problem.timeStep();
@@ -57,6 +59,10 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
   data.id_residual = data.robot.pin.tau - u;
 
   data.cost = evaluateCosts(problem.runningCosts(i), robot, StagePoint{q, v, a, u}, dt, data);
+  if (exact_hessian) {
+    data.beta_dt = dt * s.beta[i];
+    robot.addInverseDynamicsHessian(data.robot, q, v, a, data.beta_dt, data.H.topLeftCorner(3 * n, 3 * n));
+  }
 
   // (4): δ(q_i, q_{i+1}) + v_i Δτ and v_i - v_{i+1} + a_i Δτ.
   auto rq = data.state_residual.head(n);
@@ -76,7 +82,8 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
   data.La += ga + dt * s.gamma[i + 1];
   data.Lu = gu - dt * s.beta[i];
 
-  // Condensing (21)–(22). Each cost depends on one variable, so L_zu = 0 for z in (q, v, a) and only
+  // Condensing (21)–(22). Each cost depends on one variable and ID does not depend on u, so L_zu = 0 for
+  // z in (q, v, a) and only
   // ID_ỹ^T L_uu ID_ỹ and ID_ỹ^T (L_u + L_uu (ID - u)) remain. Solving for the new multipliers (not
   // increments) drops the multiplier terms: β cancels between L_z and ID_z^T L_u, λ and γ are unknowns.
   const auto Huu = data.H.bottomRightCorner(n, n);

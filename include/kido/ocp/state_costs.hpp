@@ -12,6 +12,7 @@ class ConfigurationCost : public CostTerm {
   ConfigurationCost(const Robot& robot, const Vector& weight, const Vector& reference);
   const Vector& reference() const { return reference_; }
   void setReference(const Vector& reference);
+  std::unique_ptr<CostData> createData(const Robot& robot) const override;
 
  protected:
   void residual(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const override;

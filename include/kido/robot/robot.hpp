@@ -56,6 +56,10 @@ class Robot {
   /// ID and its partial derivatives: data.pin.tau, dtau_dq, dtau_dv and M = dtau_da (full symmetric).
   void rneaDerivatives(RobotData& data, const ConstVectorRef& q, const ConstVectorRef& v,
                        const ConstVectorRef& a) const;
+  /// Adds sum_k w_k ∇²ID_k(q, v, a) to H, the 3n x 3n Hessian over (q, v, a) (ID is linear in a, so the
+  /// (a, a) block gets nothing). Uses pinocchio's second-order RNEA derivatives.
+  void addInverseDynamicsHessian(RobotData& data, const ConstVectorRef& q, const ConstVectorRef& v,
+                                 const ConstVectorRef& a, const ConstVectorRef& w, MatrixRef H) const;
   Vector gravityTorque(const ConstVectorRef& q) const;
   /// Forward dynamics (ABA), used by tests and simulations to check the inverse-dynamics solution.
   Vector forwardDynamics(const ConstVectorRef& q, const ConstVectorRef& v, const ConstVectorRef& tau) const;

@@ -17,7 +17,7 @@ enum class SolverStatus { Converged, MaxIterations, LineSearchFailed, NumericalF
 const char* toString(SolverStatus status);
 
 struct SolverOptions {
-  int max_iterations = 100;
+  int max_iterations = 300;  ///< Gauss-Newton converges linearly: a few of the paper's trials need ~200
   double kkt_tolerance = 1e-8;  ///< stop when the l2 norm of the KKT residual is at most this
   int threads = 1;              ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
   bool verbose = false;         ///< print an iteration table to stdout
@@ -25,6 +25,11 @@ struct SolverOptions {
   double armijo = 1e-4;         ///< sufficient-decrease constant of the line search
   double backtracking = 0.5;    ///< step reduction factor
   double min_step = 1e-8;       ///< the line search fails below this step size
+  /// false: the paper's Gauss-Newton Hessian (second derivatives of ID dropped). true: add β^T ∇²ID Δτ
+  /// (pinocchio's second-order RNEA derivatives, ~6x the cost of the first-order ones) for fast local
+  /// convergence where Gauss-Newton converges slowly; an iteration whose Riccati recursion then meets an
+  /// indefinite Q_ww falls back to Gauss-Newton.
+  bool exact_hessian = false;
   /// Throws std::invalid_argument on out-of-range values.
   void check() const;
 };
@@ -61,7 +66,7 @@ class Solver {
 
   /// Newton iterations from the current iterate (warm start: the previous solution, or setInitialGuess).
   SolverResult solve();
-  /// Every q_i = q̄, v_i = v̄, a_i = 0, u_i = ID(q̄, v̄, 0), multipliers 0 (the paper's Fig. 2 set-up).
+  /// Every q_i = q̄, v_i = v̄, a_i = 0, u_i = 0, multipliers 0 (the paper's Fig. 2 set-up).
   void initializeFromInitialState();
   /// Checks sizes and finiteness; multipliers of the guess are used as given.
   void setInitialGuess(const Solution& guess);
@@ -92,7 +97,8 @@ class Solver {
 
  private:
   void rebuildIfProblemChanged();
-  void evaluateAt(const Solution& s);
+  void evaluateAt(const Solution& s, bool exact_hessian);
+  bool gaussNewtonDirection();  // fallback of the exact Hessian: re-linearise without β^T ∇²ID
   double merit(double rho) const;
   double meritDirectionalDerivative(double rho) const;
   double lineSearch(double& rho);

@@ -22,13 +22,15 @@ struct StageKKTData {
 
   double cost = 0;  ///< l(y_i) Δτ, or φ(q_N, v_N) on the terminal stage
   Vector g;         ///< cost gradient over (q, v, a, u) (terminal: (q, v)), Δτ-scaled
-  Matrix H;         ///< Gauss-Newton cost Hessian, block diagonal: each cost depends on one variable
+  Matrix H;  ///< Lagrangian Hessian: Gauss-Newton cost Hessian (block diagonal, each cost depends on one
+             ///< variable), plus β^T ∇²ID Δτ in the (q, v, a) block with the exact Hessian
   Matrix dID;       ///< [ID_q, ID_v, ID_a], n x 3n
   Vector id_residual;     ///< ID(q, v, a) - u, of (2)
   Vector state_residual;  ///< (4): (δ(q_i, q_{i+1}) + v_i Δτ, v_i - v_{i+1} + a_i Δτ)
   Vector Lq, Lv, La, Lu;  ///< stationarity residuals (8)–(11)
   Matrix HuuD;            ///< L_uu ID_ỹ, n x 3n, reused by expansion
   Vector gu_plus_Huu_e;   ///< L_u + L_uu (ID - u)
+  Vector beta_dt;         ///< β_i Δτ, weights of the exact inverse-dynamics Hessian
 
   double primal_squared = 0;  ///< squared norm of this stage's constraint residuals
   double dual_squared = 0;    ///< squared norm of this stage's stationarity residuals
@@ -37,7 +39,10 @@ struct StageKKTData {
 
 /// Stage i < N: ID and its derivatives, cost value/gradient/Hessian, KKT residuals (2), (4), (9)–(11),
 /// and the condensed Hessian (21) and gradient (22) written into the LQ stage together with b_i of (18).
-void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq);
+/// With exact_hessian, the Lagrangian Hessian also gets the inverse-dynamics term β_i^T ∇²ID Δτ that the
+/// paper's Gauss-Newton approximation drops.
+void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
+                   bool exact_hessian = false);
 
 /// Terminal stage: φ, its derivatives and (8); H_N, h_N of the LQ subproblem.
 void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Eigen::MatrixXd& H_N,
