@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.22)
+project(kido_tests LANGUAGES CXX)
+
+# C++ tests of kido and its C++ example, built against the INSTALLED kido package (find_package), as a user
+# would. Configure with -DCMAKE_PREFIX_PATH="<kido install prefix>;<cmeel prefix>".
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(kido CONFIG REQUIRED)  # brings pinocchio (pinocchio_DIR) and OpenMP
+find_package(GTest REQUIRED)
+include(GoogleTest)
+enable_testing()
+
+# The Panda URDF of example-robot-data, found next to the pinocchio package of the cmeel prefix.
+get_filename_component(_kido_default_urdf
+  "${pinocchio_DIR}/../../../share/example-robot-data/robots/panda_description/urdf/panda.urdf" ABSOLUTE)
+set(KIDO_TEST_URDF "${_kido_default_urdf}" CACHE FILEPATH "Panda URDF used by the tests")
+if(NOT EXISTS "${KIDO_TEST_URDF}")
+  message(FATAL_ERROR "KIDO_TEST_URDF='${KIDO_TEST_URDF}' does not exist; pass -DKIDO_TEST_URDF=/path/to/panda.urdf")
+endif()
+message(STATUS "kido tests: Panda URDF ${KIDO_TEST_URDF}")
+
+function(kido_add_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE kido::kido GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE KIDO_TEST_URDF="${KIDO_TEST_URDF}")
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+endfunction()
+
+kido_add_test(test_derivatives)
+kido_add_test(test_newton_direction)
+kido_add_test(test_solver)
+kido_add_test(test_allocation)
+
+# The C++ example: the paper's Fig. 2 reaching problem; exits 0 on convergence.
+add_executable(arm_reaching ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/cpp/arm_reaching.cpp)
+target_link_libraries(arm_reaching PRIVATE kido::kido)
+target_compile_options(arm_reaching PRIVATE -Wall -Wextra -Wpedantic)
+add_test(NAME example_arm_reaching COMMAND arm_reaching "${KIDO_TEST_URDF}")
+set_tests_properties(example_arm_reaching PROPERTIES TIMEOUT 120)

@@ -1,0 +1,290 @@
+// Heap allocations of the solver after set-up. This executable replaces malloc, calloc, realloc,
+// memalign, aligned_alloc, posix_memalign and the global operator new/delete (ELF interposition: every
+// shared library of the process, libstdc++, libgomp and libpinocchio included, calls these). While
+// a counting window is open, every allocation from any thread is counted and its size recorded.
+//
+// What is covered:
+//  - Solver::evaluate() + Solver::computeDirection(), from the first call after construction (1 thread)
+//    and after a warm-up of the OpenMP team (2 threads): zero allocations.
+//  - Solver::solve() (verbose = false), with and without line search, cold (several iterations) and
+//    warm-started (0 iterations): the only allocations are the two buffers owned by the returned
+//    SolverResult (its history, reserved once with max_iterations + 1 entries, and its reason string).
+//    The count does not depend on the number of iterations, so no iteration allocates.
+//  - An MPC loop (Problem::setInitialState + solve() with max_iterations = 1 per control period): the same
+//    two result buffers per period, nothing else; setInitialState + evaluate + computeDirection: zero.
+
+#include <malloc.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <new>
+
+#include "test_common.hpp"
+
+extern "C" {
+void* __libc_malloc(size_t size);
+void* __libc_calloc(size_t count, size_t size);
+void* __libc_realloc(void* ptr, size_t size);
+void* __libc_memalign(size_t alignment, size_t size);
+void __libc_free(void* ptr);
+}
+
+// Called for every counted allocation: `break kido_test_counted_allocation` in gdb shows where it comes from.
+extern "C" __attribute__((noinline)) void kido_test_counted_allocation(size_t size) {
+  asm volatile("" ::"r"(size));
+}
+
+namespace alloc_count {
+std::atomic<bool> active{false};
+std::atomic<long> count{0};
+constexpr int kRecorded = 256;
+std::atomic<size_t> sizes[kRecorded];
+
+inline void record(size_t size) {
+  if (!active.load(std::memory_order_relaxed)) return;
+  const long k = count.fetch_add(1, std::memory_order_relaxed);
+  if (k < kRecorded) sizes[k].store(size, std::memory_order_relaxed);
+  kido_test_counted_allocation(size);
+}
+}  // namespace alloc_count
+
+extern "C" {
+void* malloc(size_t size) noexcept {
+  alloc_count::record(size);
+  return __libc_malloc(size);
+}
+void* calloc(size_t count, size_t size) noexcept {
+  alloc_count::record(count * size);
+  return __libc_calloc(count, size);
+}
+void* realloc(void* ptr, size_t size) noexcept {
+  alloc_count::record(size);
+  return __libc_realloc(ptr, size);
+}
+void* memalign(size_t alignment, size_t size) noexcept {
+  alloc_count::record(size);
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(size_t alignment, size_t size) noexcept {
+  alloc_count::record(size);
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, size_t alignment, size_t size) noexcept {
+  alloc_count::record(size);
+  *out = __libc_memalign(alignment, size);
+  return *out ? 0 : ENOMEM;
+}
+void free(void* ptr) noexcept { __libc_free(ptr); }
+}
+
+// Global operator new/delete (counted once, through malloc above).
+namespace {
+void* newImpl(size_t size) {
+  if (void* p = malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void* newAlignedImpl(size_t size, std::align_val_t alignment) {
+  if (void* p = aligned_alloc(static_cast<size_t>(alignment), size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+void* operator new(size_t size) { return newImpl(size); }
+void* operator new[](size_t size) { return newImpl(size); }
+void* operator new(size_t size, const std::nothrow_t&) noexcept { return malloc(size ? size : 1); }
+void* operator new[](size_t size, const std::nothrow_t&) noexcept { return malloc(size ? size : 1); }
+void* operator new(size_t size, std::align_val_t alignment) { return newAlignedImpl(size, alignment); }
+void* operator new[](size_t size, std::align_val_t alignment) { return newAlignedImpl(size, alignment); }
+void operator delete(void* p) noexcept { free(p); }
+void operator delete[](void* p) noexcept { free(p); }
+void operator delete(void* p, size_t) noexcept { free(p); }
+void operator delete[](void* p, size_t) noexcept { free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { free(p); }
+void operator delete(void* p, size_t, std::align_val_t) noexcept { free(p); }
+void operator delete[](void* p, size_t, std::align_val_t) noexcept { free(p); }
+
+namespace {
+
+using namespace kido_test;
+using kido::Solver;
+using kido::SolverOptions;
+using kido::SolverResult;
+
+struct Allocations {
+  long count = 0;
+  std::vector<size_t> sizes;
+};
+
+std::ostream& operator<<(std::ostream& os, const Allocations& a) {
+  os << a.count << " allocation(s), sizes:";
+  for (size_t s : a.sizes) os << " " << s;
+  return os;
+}
+
+/// Runs fn with the counter on. fn must not call gtest assertions (they allocate).
+template <class F>
+Allocations countAllocations(F&& fn) {
+  alloc_count::count = 0;
+  alloc_count::active = true;
+  fn();
+  alloc_count::active = false;
+  Allocations a;
+  a.count = alloc_count::count;
+  for (long k = 0; k < std::min<long>(a.count, alloc_count::kRecorded); ++k)
+    a.sizes.push_back(alloc_count::sizes[k]);
+  return a;
+}
+
+volatile void* g_sink;
+
+TEST(Allocation, CounterSeesAllocations) {
+  EXPECT_GE(countAllocations([] { g_sink = malloc(24); }).count, 1);
+  free(const_cast<void*>(g_sink));
+  EXPECT_GE(countAllocations([] {
+              int* p = new int(3);
+              g_sink = p;
+            }).count,
+            1);
+  delete static_cast<int*>(const_cast<void*>(g_sink));
+  // Eigen's aligned allocator, called from this executable.
+  Vector* v = nullptr;
+  EXPECT_GE(countAllocations([&] { v = new Vector(Vector::Zero(100)); }).count, 2);
+  delete v;
+  // Allocations inside shared libraries (urdfdom, libpinocchio_parsers, libstdc++) are counted too.
+  std::unique_ptr<kido::Robot> robot;
+  EXPECT_GE(countAllocations([&] {
+              robot = std::make_unique<kido::Robot>(kido::Robot::fromUrdfString(kContinuousChainUrdf));
+            }).count,
+            20);
+  EXPECT_EQ(countAllocations([] {}).count, 0);
+}
+
+/// A problem with every kind of cost term, per-stage references and frame kinematics.
+std::shared_ptr<kido::Problem> fullProblem(Rng& rng, int N) {
+  ProblemSpec spec;
+  spec.N = N;
+  spec.T = 0.02 * N;
+  spec.frame = pandaHand();
+  spec.frame_costs = true;
+  spec.per_stage_references = true;
+  spec.acceleration_cost = true;
+  return makeProblem(panda(), spec, rng);
+}
+
+TEST(Allocation, EvaluateAndComputeDirectionAllocateNothing) {
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE("threads = " + std::to_string(threads));
+    Rng rng(5);
+    const auto problem = fullProblem(rng, 20);
+    SolverOptions options;
+    options.threads = threads;
+    Solver solver(problem, options);
+    solver.setInitialGuess(randomSolution(*panda(), 20, rng));
+    bool ok = false;
+    double kkt = 0;
+    if (threads == 1) {
+      // The very first calls after construction: the constructor has sized every workspace.
+      const Allocations first = countAllocations([&] {
+        kkt = solver.evaluate();
+        ok = solver.computeDirection();
+      });
+      EXPECT_TRUE(ok);
+      EXPECT_EQ(first.count, 0) << first;
+    } else {
+      // libgomp creates its thread team on the first parallel region.
+      solver.evaluate();
+      solver.computeDirection();
+    }
+    const Allocations steady = countAllocations([&] {
+      for (int k = 0; k < 5; ++k) {
+        kkt = solver.evaluate();
+        ok = solver.computeDirection();
+      }
+    });
+    EXPECT_TRUE(ok);
+    EXPECT_GT(kkt, 0);
+    EXPECT_EQ(steady.count, 0) << steady;
+  }
+}
+
+/// solve()'s allocations must be exactly the returned result's two buffers: the history (reserved with
+/// max_iterations + 1 entries) and the reason string (longer than the small-string buffer).
+void expectOnlyResultAllocations(const Allocations& a, const SolverResult& r, const SolverOptions& o) {
+  const size_t history_bytes = static_cast<size_t>(o.max_iterations + 1) * sizeof(kido::IterationStats);
+  ASSERT_GT(r.reason.size(), 15u) << "the test assumes a heap-allocated reason string";
+  EXPECT_EQ(a.count, 2) << a << " (history buffer: " << history_bytes << " bytes, reason: '" << r.reason
+                        << "')";
+  EXPECT_NE(std::find(a.sizes.begin(), a.sizes.end(), history_bytes), a.sizes.end()) << a;
+  EXPECT_GE(r.history.capacity(), r.history.size());
+}
+
+TEST(Allocation, SolveAllocatesOnlyItsResult) {
+  for (bool line_search : {true, false}) {
+    for (int threads : {1, 2}) {
+      SCOPED_TRACE(std::string(line_search ? "line search" : "full steps") +
+                   ", threads = " + std::to_string(threads));
+      Rng rng(6);
+      const auto problem = fullProblem(rng, 20);
+      SolverOptions options;
+      options.line_search = line_search;
+      options.threads = threads;
+      options.max_iterations = 100;
+      options.kkt_tolerance = 1e-6;
+      Solver solver(problem, options);
+      // Warm-up on another iterate (OpenMP team; the solver's own reason string reaches its final capacity).
+      solver.solve();
+      solver.initializeFromInitialState();
+      SolverResult cold;
+      const Allocations a = countAllocations([&] { cold = solver.solve(); });
+      ASSERT_TRUE(cold.converged()) << cold.reason;
+      ASSERT_GE(cold.iterations, 2);
+      expectOnlyResultAllocations(a, cold, options);
+      // Warm start: 0 iterations, the same two buffers.
+      SolverResult warm;
+      const Allocations b = countAllocations([&] { warm = solver.solve(); });
+      ASSERT_TRUE(warm.converged());
+      ASSERT_EQ(warm.iterations, 0);
+      expectOnlyResultAllocations(b, warm, options);
+    }
+  }
+}
+
+// A receding-horizon loop: each control period sets the measured state and runs one Newton iteration.
+TEST(Allocation, MpcLoop) {
+  Rng rng(7);
+  const int N = 20;
+  const auto problem = fullProblem(rng, N);
+  const auto robot = panda();
+  SolverOptions options;
+  options.max_iterations = 1;
+  options.line_search = false;
+  Solver solver(problem, options);
+  solver.solve();  // warm-up
+  Vector q = problem->initialConfiguration(), v = problem->initialVelocity();
+  const double dt = problem->timeStep();
+  for (int period = 0; period < 10; ++period) {
+    SCOPED_TRACE("period " + std::to_string(period));
+    // The "plant" (outside the counting windows): apply u_0 for one step.
+    const Vector a = robot->forwardDynamics(q, v, solver.solution().u[0]);
+    q = integrate(*robot, q, dt * v);
+    v += dt * a;
+    SolverResult result;
+    const Allocations step = countAllocations([&] {
+      problem->setInitialState(q, v);
+      result = solver.solve();
+    });
+    EXPECT_LE(result.iterations, 1);
+    expectOnlyResultAllocations(step, result, options);
+    bool ok = false;
+    const Allocations linearise = countAllocations([&] {
+      problem->setInitialState(q, v);
+      solver.evaluate();
+      ok = solver.computeDirection();
+    });
+    EXPECT_TRUE(ok);
+    EXPECT_EQ(linearise.count, 0) << linearise;
+  }
+}
+
+}  // namespace

@@ -1,0 +1,461 @@
+// The solver end to end: dynamic consistency of the solution, thread independence, full Newton steps from
+// the paper's Fig. 2 random initial states, warm start, input validation and status reporting.
+
+#include <Eigen/Eigenvalues>
+#include <cstdio>
+#include <limits>
+
+#include "kido/solver/stage_kkt.hpp"
+#include "test_common.hpp"
+
+namespace {
+
+using namespace kido_test;
+using kido::Solver;
+using kido::SolverOptions;
+using kido::SolverResult;
+using kido::SolverStatus;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// --- (a) dynamic consistency -----------------------------------------------------------------------
+
+// Simulating the solution's torques with forward dynamics (ABA) and the same forward-Euler scheme must
+// reproduce the solution's states. Error model: write the solution as x_{i+1} = F_i(x_i) + d_i, where F_i
+// is the simulator's step with torque u_i and d_i its defect, which is made of the residuals of (2) and (4):
+//   d_i = (−r_q,i, −r_v,i + Δτ M_i⁻¹ (ID_i − u_i)),  so |d_i| ≤ (1 + ‖M_i⁻¹‖) · KKT error.
+// The simulation x̂ starts at x_0 = (q̄, v̄) up to the residual of (3), so to first order
+//   e_k = x̂_k − x_k = −Σ_{i<k} Φ_{k−1}⋯Φ_{i+1} d_i  (− Φ_{k−1}⋯Φ_0 e_0),   Φ_i = ∂F_i/∂x,
+// and |e_k| ≤ b_k := Σ_i ‖Φ_{k−1}⋯Φ_{i+1}‖ |d_i|. We assert |e_k| ≤ 2 b_k + 1e-12 (factor 2 for the
+// second-order terms and round-off) and that the bound itself is small (≤ 1e-6), i.e. the KKT error of
+// 1e-10 is enough to make the trajectory dynamically consistent to the brief's 1e-6.
+TEST(Solver, SolutionIsDynamicallyConsistent) {
+  const auto robot = panda();
+  const int n = robot->nv();
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity());
+  SolverOptions options;
+  options.kkt_tolerance = 1e-10;
+  Solver solver(problem, options);
+  const SolverResult result = solver.solve();
+  ASSERT_TRUE(result.converged()) << result.reason;
+  ASSERT_LE(result.kkt_error, 1e-10);
+
+  const kido::Solution& s = solver.solution();
+  const int N = problem->numStages();
+  const double dt = problem->timeStep();
+  // Simulation.
+  std::vector<Vector> q_sim(N + 1), v_sim(N + 1);
+  q_sim[0] = problem->initialConfiguration();
+  v_sim[0] = problem->initialVelocity();
+  for (int i = 0; i < N; ++i) {
+    const Vector a = robot->forwardDynamics(q_sim[i], v_sim[i], s.u[i]);
+    q_sim[i + 1] = integrate(*robot, q_sim[i], dt * v_sim[i]);
+    v_sim[i + 1] = v_sim[i] + dt * a;
+  }
+  // Defects d_i and step Jacobians Φ_i (from the solver's ID derivatives at the solution).
+  std::vector<Vector> defect(N);
+  std::vector<Matrix> Phi(N);
+  const Matrix I = Matrix::Identity(n, n);
+  for (int i = 0; i < N; ++i) {
+    const Vector a_fd = robot->forwardDynamics(s.q[i], s.v[i], s.u[i]);
+    defect[i].resize(2 * n);
+    defect[i] << s.q[i + 1] - integrate(*robot, s.q[i], dt * s.v[i]), s.v[i + 1] - s.v[i] - dt * a_fd;
+    const Matrix& dID = solver.stageData(i).dID;
+    const Eigen::LLT<Matrix> M(dID.rightCols(n));
+    Phi[i].resize(2 * n, 2 * n);
+    Phi[i] << I, dt * I, -dt * M.solve(dID.leftCols(n)), I - dt * M.solve(dID.middleCols(n, n));
+  }
+  double max_error = 0, max_bound = 0, max_defect = 0;
+  Vector e0(2 * n);
+  e0 << subtract(*robot, q_sim[0], s.q[0]), v_sim[0] - s.v[0];
+  for (int k = 0; k <= N; ++k) {
+    // b_k, including the initial-state residual propagated by Φ_{k−1}⋯Φ_0.
+    double bound = 0;
+    Matrix G = Matrix::Identity(2 * n, 2 * n);  // Φ_{k−1}⋯Φ_{i+1}
+    for (int i = k - 1; i >= 0; --i) {
+      bound += G.operatorNorm() * defect[i].norm();
+      G = G * Phi[i];
+    }
+    bound += G.operatorNorm() * e0.norm();
+    const double error = std::hypot(subtract(*robot, q_sim[k], s.q[k]).norm(), (v_sim[k] - s.v[k]).norm());
+    EXPECT_LE(error, 2 * bound + 1e-12) << "stage " << k;
+    max_error = std::max(max_error, error);
+    max_bound = std::max(max_bound, bound);
+    if (k < N) max_defect = std::max(max_defect, defect[k].norm());
+  }
+  std::printf(
+      "[dynamic consistency] KKT %.2e, max defect %.2e, max simulation error %.2e, first-order bound %.2e\n",
+      result.kkt_error, max_defect, max_error, max_bound);
+  EXPECT_LE(max_bound, 1e-6);
+  EXPECT_LE(max_error, 1e-6);
+}
+
+// --- (b) threads ------------------------------------------------------------------------------------
+
+TEST(Solver, OneAndTwoThreadsGiveIdenticalIterates) {
+  for (bool line_search : {true, false}) {
+    SCOPED_TRACE(line_search ? "line search" : "full steps");
+    auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity());
+    SolverOptions o1, o2;
+    o1.line_search = o2.line_search = line_search;
+    o1.kkt_tolerance = o2.kkt_tolerance = 1e-10;
+    o1.threads = 1;
+    o2.threads = 2;
+    Solver s1(problem, o1), s2(problem, o2);
+    const SolverResult r1 = s1.solve(), r2 = s2.solve();
+    ASSERT_TRUE(r1.converged());
+    ASSERT_TRUE(r2.converged());
+    ASSERT_EQ(r1.history.size(), r2.history.size());
+    for (std::size_t k = 0; k < r1.history.size(); ++k) {
+      EXPECT_NEAR(r1.history[k].kkt_error, r2.history[k].kkt_error, 1e-12 * r1.history[k].kkt_error) << k;
+      EXPECT_NEAR(r1.history[k].cost, r2.history[k].cost, 1e-12 * r1.history[k].cost) << k;
+      EXPECT_EQ(r1.history[k].step_size, r2.history[k].step_size) << k;
+    }
+    const kido::Solution &a = s1.solution(), &b = s2.solution();
+    for (int i = 0; i <= problem->numStages(); ++i) {
+      EXPECT_MATRIX_NEAR(a.q[i], b.q[i], 1e-12);
+      EXPECT_MATRIX_NEAR(a.v[i], b.v[i], 1e-12);
+      EXPECT_MATRIX_NEAR(a.lambda[i], b.lambda[i], 1e-12);
+      EXPECT_MATRIX_NEAR(a.gamma[i], b.gamma[i], 1e-12);
+      if (i == problem->numStages()) break;
+      EXPECT_MATRIX_NEAR(a.a[i], b.a[i], 1e-12);
+      EXPECT_MATRIX_NEAR(a.u[i], b.u[i], 1e-12);
+      EXPECT_MATRIX_NEAR(a.beta[i], b.beta[i], 1e-12);
+    }
+  }
+}
+
+// --- (c) full Newton steps from the paper's Fig. 2 random initial states ------------------------------
+
+TEST(Solver, FullNewtonStepsFromRandomInitialStates) {
+  const auto robot = panda();
+  const int n = robot->nv();
+  Rng rng(20210530);
+  int failures = 0, non_monotone = 0;
+  std::printf("[full Newton] trial  iterations  final KKT   KKT history\n");
+  for (int trial = 0; trial < 20; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const Vector q0 =
+        uniform(rng, n, -1, 1).cwiseMax(robot->lowerPositionLimit()).cwiseMin(robot->upperPositionLimit());
+    const Vector v0 = uniform(rng, n, -10, 10);
+    auto problem = makeArmReachingProblem(q0, v0);
+    SolverOptions options;
+    options.line_search = false;
+    options.kkt_tolerance = 1e-8;
+    options.max_iterations = 50;
+    Solver solver(problem, options);  // trajectory initialised at (q̄, v̄), multipliers 0
+    const SolverResult result = solver.solve();
+    std::printf("[full Newton] %5d  %10d  %9.2e  ", trial, result.iterations, result.kkt_error);
+    for (const auto& h : result.history) std::printf(" %.1e", h.kkt_error);
+    std::printf("\n");
+    EXPECT_TRUE(result.converged()) << result.reason;
+    EXPECT_LE(result.kkt_error, 1e-8);
+    failures += !result.converged();
+    for (std::size_t k = 1; k < result.history.size(); ++k) {
+      const bool decreased = result.history[k].kkt_error < result.history[k - 1].kkt_error;
+      EXPECT_TRUE(decreased) << "KKT error went from " << result.history[k - 1].kkt_error << " to "
+                             << result.history[k].kkt_error << " at iteration " << k;
+      non_monotone += !decreased;
+    }
+  }
+  std::printf("[full Newton] %d of 20 trials failed to converge, %d non-decreasing iterations\n", failures,
+              non_monotone);
+}
+
+// --- (d) warm start and initial guesses --------------------------------------------------------------
+
+TEST(Solver, WarmStartFromTheSolutionTakesNoIteration) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity());
+  Solver solver(problem);
+  const SolverResult first = solver.solve();
+  ASSERT_TRUE(first.converged());
+  ASSERT_GT(first.iterations, 0);
+  const kido::Solution solution = solver.solution();
+  const SolverResult again = solver.solve();
+  EXPECT_TRUE(again.converged());
+  EXPECT_EQ(again.iterations, 0);
+  EXPECT_EQ(again.history.size(), 1u);
+  EXPECT_EQ(again.kkt_error, first.kkt_error);
+  // The same through setInitialGuess on a fresh solver.
+  Solver fresh(problem);
+  fresh.setInitialGuess(solution);
+  const SolverResult warm = fresh.solve();
+  EXPECT_TRUE(warm.converged());
+  EXPECT_EQ(warm.iterations, 0);
+  EXPECT_NEAR(warm.kkt_error, first.kkt_error, 1e-12);
+}
+
+TEST(Solver, InitialGuessIsValidated) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity(), 5);
+  Solver solver(problem);
+  const kido::Solution good = solver.solution();
+  const kido::Solution before = solver.solution();
+  auto expectRejected = [&](const std::function<void(kido::Solution&)>& spoil, const std::string& needle) {
+    kido::Solution bad = good;
+    spoil(bad);
+    EXPECT_TRUE(throwsInvalidArgument([&] { solver.setInitialGuess(bad); }, needle));
+  };
+  expectRejected([](kido::Solution& s) { s.q.pop_back(); }, "q has 5 stages, expected 6");
+  expectRejected([](kido::Solution& s) { s.a.push_back(s.a[0]); }, "a has 6 stages");
+  expectRejected([](kido::Solution& s) { s.v[2].resize(3); }, "v[2]");
+  expectRejected([](kido::Solution& s) { s.q[1].resize(9); }, "q[1]");
+  expectRejected([](kido::Solution& s) { s.u[0][3] = kNaN; }, "u[0]: contains NaN");
+  expectRejected([](kido::Solution& s) { s.q[5][0] = INFINITY; }, "q[5]: contains NaN");
+  expectRejected([](kido::Solution& s) { s.beta[4][6] = kNaN; }, "beta[4]");
+  expectRejected([](kido::Solution& s) { s.lambda.clear(); }, "lambda");
+  expectRejected([](kido::Solution& s) { s.gamma[0][0] = kNaN; }, "gamma[0]");
+  // A rejected guess leaves the iterate untouched.
+  for (int i = 0; i <= 5; ++i) EXPECT_EQ(solver.solution().q[i], before.q[i]);
+  EXPECT_NO_THROW(solver.setInitialGuess(good));
+}
+
+// --- (e) input validation ----------------------------------------------------------------------------
+
+TEST(Validation, Problem) {
+  const auto robot = panda();
+  const int n = robot->nv();
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::Problem(robot, 1.0, 0); }, "N must be >= 1, got 0"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::Problem(robot, 1.0, -3); }, "N must be >= 1"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::Problem(robot, 0.0, 10); },
+                                    "horizon T must be a finite positive"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::Problem(robot, -1.0, 10); }, "horizon T"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::Problem(robot, kNaN, 10); }, "horizon T"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::Problem(robot, INFINITY, 10); }, "horizon T"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::Problem(nullptr, 1.0, 10); }, "robot is null"));
+
+  kido::Problem problem(robot, 1.0, 10);
+  const Vector q = Vector::Zero(n), v = Vector::Zero(n);
+  EXPECT_TRUE(
+      throwsInvalidArgument([&] { problem.setInitialState(Vector::Zero(n + 2), v); },
+                            "initial configuration q0: expected a configuration of size nq = 7, got size 9"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem.setInitialState(q, Vector::Zero(3)); },
+                                    "initial velocity v0: expected a vector of size nv = 7, got size 3"));
+  Vector q_nan = q;
+  q_nan[2] = kNaN;
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem.setInitialState(q_nan, v); },
+                                    "initial configuration q0: contains NaN"));
+  Vector v_inf = v;
+  v_inf[0] = -INFINITY;
+  EXPECT_TRUE(
+      throwsInvalidArgument([&] { problem.setInitialState(q, v_inf); }, "initial velocity v0: contains NaN"));
+
+  const Vector ones = Vector::Ones(n);
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { problem.addTerminalCost(std::make_shared<kido::TorqueCost>(*robot, ones)); },
+      "TorqueCost depends on a or u"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { problem.addTerminalCost(std::make_shared<kido::AccelerationCost>(*robot, ones)); },
+      "AccelerationCost"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { problem.addRunningCost(std::make_shared<kido::VelocityCost>(*robot, ones), 10); },
+      "stage 10 out of range"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { problem.addRunningCost(std::make_shared<kido::VelocityCost>(*robot, ones), -1); },
+      "out of range"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem.addRunningCost(nullptr); }, "cost is null"));
+  const auto other = continuousChain();
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { problem.addRunningCost(std::make_shared<kido::TorqueCost>(*other, Vector::Ones(other->nv()))); },
+      "built for a robot of another size"));
+  EXPECT_TRUE(problem.terminalCosts().empty());
+  for (int i = 0; i < 10; ++i) EXPECT_TRUE(problem.runningCosts(i).empty());
+}
+
+TEST(Validation, Costs) {
+  const auto robot = panda();
+  const int n = robot->nv();
+  const Vector ones = Vector::Ones(n), q = Vector::Zero(n);
+  Vector negative = ones, nan = ones;
+  negative[3] = -1e-3;
+  nan[6] = kNaN;
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::ConfigurationCost(*robot, Vector::Ones(n - 1), q); },
+                                    "ConfigurationCost weight: expected size 7, got size 6"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::ConfigurationCost(*robot, negative, q); },
+                                    "ConfigurationCost weight: entries must be >= 0"));
+  EXPECT_TRUE(
+      throwsInvalidArgument([&] { (void)kido::ConfigurationCost(*robot, nan, q); }, "weight: contains NaN"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::ConfigurationCost(*robot, ones, Vector::Zero(3)); },
+                                    "ConfigurationCost reference"));
+  EXPECT_TRUE(
+      throwsInvalidArgument([&] { (void)kido::VelocityCost(*robot, negative); }, "VelocityCost weight"));
+  EXPECT_TRUE(
+      throwsInvalidArgument([&] { (void)kido::AccelerationCost(*robot, nan); }, "AccelerationCost weight"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::TorqueCost(*robot, Vector::Ones(n + 1)); },
+                                    "TorqueCost weight"));
+  EXPECT_TRUE(
+      throwsInvalidArgument([&] { (void)kido::TorqueCost(*robot, ones, nan); }, "TorqueCost reference"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { (void)kido::FramePositionCost(*robot, "no_such_frame", Vector::Ones(3), Vector::Zero(3)); },
+      "unknown frame 'no_such_frame'"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { (void)kido::FramePositionCost(*robot, pandaHand(), Vector::Ones(6), Vector::Zero(3)); },
+      "FramePositionCost weight: expected size 3"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { (void)kido::FramePositionCost(*robot, pandaHand(), Vector::Ones(3), Vector::Zero(2)); },
+      "reference"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { (void)kido::FramePlacementCost(*robot, "nowhere", Vector::Ones(6), pinocchio::SE3::Identity()); },
+      "unknown frame 'nowhere'"));
+  pinocchio::SE3 bad = pinocchio::SE3::Identity();
+  bad.translation()[1] = kNaN;
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { (void)kido::FramePlacementCost(*robot, pandaHand(), Vector::Ones(6), bad); },
+      "FramePlacementCost reference: contains NaN"));
+  // setWeight on an existing cost validates too, and keeps the old weight on failure.
+  kido::VelocityCost cost(*robot, ones);
+  EXPECT_TRUE(throwsInvalidArgument([&] { cost.setWeight(negative); }, "entries must be >= 0"));
+  EXPECT_EQ(cost.weight(), ones);
+}
+
+TEST(Validation, Robot) {
+  EXPECT_TRUE(throwsInvalidArgument([] { kido::Robot::fromUrdfFile("/nonexistent/robot.urdf"); },
+                                    "cannot open URDF file '/nonexistent/robot.urdf'"));
+  EXPECT_TRUE(throwsInvalidArgument([] { kido::Robot::fromUrdfString("<robot name='x'><link name='a'>"); },
+                                    "cannot parse URDF string"));
+  EXPECT_TRUE(
+      throwsInvalidArgument([] { kido::Robot::fromUrdfString("not xml at all"); }, "cannot parse URDF"));
+  EXPECT_TRUE(throwsInvalidArgument([] { kido::Robot::fromUrdfFile(pandaUrdfPath(), {"panda_joint99"}); },
+                                    "cannot lock joint 'panda_joint99'"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [] { kido::Robot::fromUrdfFile(pandaUrdfPath(), {"panda_finger_joint1"}, Vector::Zero(3)); },
+      "locked-joint configuration"));
+  // A robot without joints has nothing to control.
+  EXPECT_TRUE(throwsInvalidArgument(
+      [] { kido::Robot::fromUrdfString("<robot name='rock'><link name='base'/></robot>"); }, "no joints"));
+  // Locked joints are really removed, and the lock configuration is used.
+  const auto full = kido::Robot::fromUrdfFile(pandaUrdfPath());
+  EXPECT_EQ(full.nv(), 9);
+  EXPECT_EQ(panda()->nv(), 7);
+  EXPECT_EQ(panda()->nq(), 7);
+  EXPECT_TRUE(
+      throwsInvalidArgument([] { panda()->frameId("panda_link42"); }, "unknown frame 'panda_link42'"));
+}
+
+TEST(Validation, SolverRejectsNonEuclideanRobots) {
+  const std::string floating_base = R"(<robot name="floater">
+    <link name="world"/>
+    <link name="body"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+    <joint name="base" type="floating"><parent link="world"/><child link="body"/></joint>
+  </robot>)";
+  const auto robot = std::make_shared<kido::Robot>(kido::Robot::fromUrdfString(floating_base));
+  ASSERT_EQ(robot->nv(), 6);
+  EXPECT_FALSE(robot->hasEuclideanTangent());
+  auto problem = std::make_shared<kido::Problem>(robot, 1.0, 4);
+  EXPECT_TRUE(throwsInvalidArgument([&] { Solver solver(problem); }, "not a vector space"));
+}
+
+TEST(Validation, SolverOptions) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity(), 4);
+  auto expectRejected = [&](const std::function<void(SolverOptions&)>& spoil, const std::string& needle) {
+    SolverOptions o;
+    spoil(o);
+    EXPECT_TRUE(throwsInvalidArgument([&] { o.check(); }, needle));
+    EXPECT_TRUE(throwsInvalidArgument([&] { Solver s(problem, o); }, needle));
+    // Options changed after construction are checked by solve().
+    Solver s(problem);
+    spoil(s.options());
+    EXPECT_TRUE(throwsInvalidArgument([&] { s.solve(); }, needle));
+  };
+  expectRejected([](SolverOptions& o) { o.max_iterations = -1; }, "max_iterations must be >= 0");
+  expectRejected([](SolverOptions& o) { o.kkt_tolerance = 0; }, "kkt_tolerance");
+  expectRejected([](SolverOptions& o) { o.kkt_tolerance = -1e-8; }, "kkt_tolerance");
+  expectRejected([](SolverOptions& o) { o.kkt_tolerance = kNaN; }, "kkt_tolerance");
+  expectRejected([](SolverOptions& o) { o.kkt_tolerance = INFINITY; }, "kkt_tolerance");
+  expectRejected([](SolverOptions& o) { o.threads = 0; }, "threads must be >= 1");
+  expectRejected([](SolverOptions& o) { o.armijo = 0; }, "armijo");
+  expectRejected([](SolverOptions& o) { o.armijo = 0.5; }, "armijo");
+  expectRejected([](SolverOptions& o) { o.armijo = kNaN; }, "armijo");
+  expectRejected([](SolverOptions& o) { o.backtracking = 1; }, "backtracking");
+  expectRejected([](SolverOptions& o) { o.backtracking = 0; }, "backtracking");
+  expectRejected([](SolverOptions& o) { o.backtracking = kNaN; }, "backtracking");
+  expectRejected([](SolverOptions& o) { o.min_step = 0; }, "min_step");
+  expectRejected([](SolverOptions& o) { o.min_step = 1; }, "min_step");
+  expectRejected([](SolverOptions& o) { o.min_step = kNaN; }, "min_step");
+  EXPECT_TRUE(throwsInvalidArgument([] { Solver s(nullptr); }, "problem is null"));
+  EXPECT_NO_THROW(SolverOptions().check());
+}
+
+// --- (f) status reporting ------------------------------------------------------------------------------
+
+// Without any cost on a or u, Q_ww = H_aa + M H_uu M + Δτ² P_vv reduces to Δτ² P_vv. With only configuration
+// costs P_vv of the terminal stage is 0, so Q_ww = 0 at stage N−1: the Riccati recursion must report it.
+TEST(Status, SingularQwwIsANumericalFailure) {
+  const auto robot = panda();
+  const int n = robot->nv();
+  auto problem = std::make_shared<kido::Problem>(robot, 1.0, 10);
+  problem->addRunningCost(
+      std::make_shared<kido::ConfigurationCost>(*robot, Vector::Ones(n), Vector::Zero(n)));
+  problem->addTerminalCost(
+      std::make_shared<kido::ConfigurationCost>(*robot, Vector::Ones(n), Vector::Zero(n)));
+  problem->setInitialState(exampleInitialConfiguration(), exampleInitialVelocity());
+  Solver solver(problem);
+  const SolverResult result = solver.solve();
+  EXPECT_EQ(result.status, SolverStatus::NumericalFailure);
+  EXPECT_STREQ(kido::toString(result.status), "numerical_failure");
+  EXPECT_NE(result.reason.find("Q_ww is not positive definite at stage 9"), std::string::npos)
+      << result.reason;
+  EXPECT_EQ(result.iterations, 0);
+  EXPECT_EQ(solver.reason(), result.reason);
+  EXPECT_FALSE(solver.computeDirection());
+}
+
+// With a velocity cost but still no cost on a or u, Q_ww = Δτ² P_vv with P_vv ≻ 0 (the velocity weights
+// reach P_vv at every stage), so the condensed problem is well posed and the solver converges.
+TEST(Status, VelocityCostAloneMakesQwwPositiveDefinite) {
+  const auto robot = panda();
+  const int n = robot->nv();
+  auto problem = std::make_shared<kido::Problem>(robot, 1.0, 10);
+  problem->addRunningCost(
+      std::make_shared<kido::ConfigurationCost>(*robot, Vector::Ones(n), Vector::Zero(n)));
+  problem->addRunningCost(std::make_shared<kido::VelocityCost>(*robot, Vector::Ones(n)));
+  problem->addTerminalCost(std::make_shared<kido::VelocityCost>(*robot, Vector::Ones(n)));
+  problem->setInitialState(exampleInitialConfiguration(), exampleInitialVelocity());
+  Solver solver(problem);
+  const SolverResult result = solver.solve();
+  EXPECT_TRUE(result.converged()) << toString(result.status) << ": " << result.reason;
+}
+
+TEST(Status, MaxIterations) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity());
+  for (int max_iterations : {0, 1, 2}) {
+    SolverOptions options;
+    options.max_iterations = max_iterations;
+    Solver solver(problem, options);
+    const SolverResult result = solver.solve();
+    EXPECT_EQ(result.status, SolverStatus::MaxIterations);
+    EXPECT_FALSE(result.converged());
+    EXPECT_EQ(result.iterations, max_iterations);
+    EXPECT_EQ(result.history.size(), static_cast<std::size_t>(max_iterations + 1));
+    EXPECT_EQ(result.reason, "maximum number of iterations reached");
+    EXPECT_EQ(result.kkt_error, result.history.back().kkt_error);
+    EXPECT_GT(result.kkt_error, options.kkt_tolerance);
+  }
+}
+
+TEST(Status, ConvergedResultIsConsistent) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity());
+  Solver solver(problem);
+  const SolverResult result = solver.solve();
+  ASSERT_TRUE(result.converged());
+  EXPECT_STREQ(kido::toString(result.status), "converged");
+  EXPECT_EQ(result.history.size(), static_cast<std::size_t>(result.iterations + 1));
+  EXPECT_EQ(result.kkt_error, result.history.back().kkt_error);
+  EXPECT_LE(result.kkt_error, solver.options().kkt_tolerance);
+  EXPECT_EQ(result.cost, solver.cost());
+  EXPECT_NEAR(result.kkt_error, std::hypot(result.primal_residual, result.dual_residual), 1e-15);
+  for (std::size_t k = 0; k + 1 < result.history.size(); ++k) {
+    EXPECT_GT(result.history[k].step_size, 0.0);
+    EXPECT_LE(result.history[k].step_size, 1.0);
+    EXPECT_LE(result.history[k].time_ms, result.history[k + 1].time_ms);
+  }
+  EXPECT_EQ(result.history.back().step_size, 0.0);
+  EXPECT_LE(result.history.back().time_ms, result.solve_time_ms);
+  // The torque feedback gain at the solution is [ID_q, ID_v] + M K (19).
+  const Matrix Ku = solver.torqueFeedbackGain();
+  const int n = problem->robot().nv();
+  const Matrix& dID = solver.stageData(0).dID;
+  EXPECT_MATRIX_NEAR(Ku, Matrix(dID.leftCols(2 * n) + dID.rightCols(n) * solver.accelerationFeedbackGain()),
+                     1e-12);
+}
+
+}  // namespace
