@@ -18,7 +18,9 @@ from kido.plot import plot_solve
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the random initial state")
     parser.add_argument("--full-newton", action="store_true", help="full Newton steps, as in the paper")
     parser.add_argument("--threads", type=int, default=1)

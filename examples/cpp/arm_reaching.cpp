@@ -2,9 +2,8 @@
 // Usage: arm_reaching <path/to/panda.urdf>
 #include <cmath>
 #include <iostream>
-#include <memory>
-
 #include <kido/kido.hpp>
+#include <memory>
 
 int main(int argc, char** argv) {
   if (argc < 2) {

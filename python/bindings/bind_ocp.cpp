@@ -19,7 +19,8 @@ namespace {
 
 /// A weight given as a scalar (same for every entry) or as a vector.
 Vector toWeight(nb::handle weight, int size) {
-  if (PyFloat_Check(weight.ptr()) || PyLong_Check(weight.ptr())) return Vector::Constant(size, nb::cast<double>(weight));
+  if (PyFloat_Check(weight.ptr()) || PyLong_Check(weight.ptr()))
+    return Vector::Constant(size, nb::cast<double>(weight));
   Vector w;
   if (!nb::try_cast(weight, w)) throw nb::type_error("weight must be a float or a 1-D array of floats");
   return w;
@@ -31,7 +32,8 @@ pinocchio::SE3 toPlacement(nb::handle placement) {
   if (nb::hasattr(obj, "homogeneous")) obj = obj.attr("homogeneous");
   Eigen::Matrix4d M;
   if (!nb::try_cast(obj, M)) throw nb::type_error("reference must be a pinocchio.SE3 or a 4x4 array");
-  if (!M.allFinite()) throw std::invalid_argument("FramePlacementCost reference: contains NaN or infinite entries");
+  if (!M.allFinite())
+    throw std::invalid_argument("FramePlacementCost reference: contains NaN or infinite entries");
   const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
   if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0)
     throw std::invalid_argument("FramePlacementCost reference: the 3x3 block is not a rotation matrix");
@@ -59,68 +61,82 @@ void bindOcp(nb::module_& m) {
           "Diagonal of the weight matrix (entries >= 0); a scalar sets every entry.");
 
   nb::class_<ConfigurationCost, CostTerm>(m, "ConfigurationCost", "0.5 |q ⊖ q_ref|²_W (manifold difference).")
-      .def("__init__",
-           [](ConfigurationCost* self, const Robot& robot, nb::handle weight, const Vector& reference) {
-             new (self) ConfigurationCost(robot, toWeight(weight, robot.nv()), reference);
-           },
-           "robot"_a, "weight"_a, "reference"_a)
+      .def(
+          "__init__",
+          [](ConfigurationCost* self, const Robot& robot, nb::handle weight, const Vector& reference) {
+            new (self) ConfigurationCost(robot, toWeight(weight, robot.nv()), reference);
+          },
+          "robot"_a, "weight"_a, "reference"_a)
       .def_prop_rw("reference", &ConfigurationCost::reference, &ConfigurationCost::setReference);
 
   nb::class_<TangentCost, CostTerm>(m, "TangentCost", "0.5 |x - x_ref|²_W for x one of v, a, u.")
       .def_prop_rw("reference", &TangentCost::reference, &TangentCost::setReference);
 
   nb::class_<VelocityCost, TangentCost>(m, "VelocityCost", "0.5 |v - v_ref|²_W (v_ref = 0 by default).")
-      .def("__init__",
-           [](VelocityCost* self, const Robot& robot, nb::handle weight, const std::optional<Vector>& reference) {
-             new (self) VelocityCost(robot, toWeight(weight, robot.nv()), optionalVector(reference));
-           },
-           "robot"_a, "weight"_a, "reference"_a = nb::none());
-  nb::class_<AccelerationCost, TangentCost>(m, "AccelerationCost", "0.5 |a - a_ref|²_W (a_ref = 0 by default).")
-      .def("__init__",
-           [](AccelerationCost* self, const Robot& robot, nb::handle weight, const std::optional<Vector>& reference) {
-             new (self) AccelerationCost(robot, toWeight(weight, robot.nv()), optionalVector(reference));
-           },
-           "robot"_a, "weight"_a, "reference"_a = nb::none());
-  nb::class_<TorqueCost, TangentCost>(m, "TorqueCost",
-                                      "0.5 |u - u_ref|²_W; u_ref e.g. robot.gravity_torque(q_ref) (0 by default).")
-      .def("__init__",
-           [](TorqueCost* self, const Robot& robot, nb::handle weight, const std::optional<Vector>& reference) {
-             new (self) TorqueCost(robot, toWeight(weight, robot.nv()), optionalVector(reference));
-           },
-           "robot"_a, "weight"_a, "reference"_a = nb::none());
+      .def(
+          "__init__",
+          [](VelocityCost* self, const Robot& robot, nb::handle weight,
+             const std::optional<Vector>& reference) {
+            new (self) VelocityCost(robot, toWeight(weight, robot.nv()), optionalVector(reference));
+          },
+          "robot"_a, "weight"_a, "reference"_a = nb::none());
+  nb::class_<AccelerationCost, TangentCost>(m, "AccelerationCost",
+                                            "0.5 |a - a_ref|²_W (a_ref = 0 by default).")
+      .def(
+          "__init__",
+          [](AccelerationCost* self, const Robot& robot, nb::handle weight,
+             const std::optional<Vector>& reference) {
+            new (self) AccelerationCost(robot, toWeight(weight, robot.nv()), optionalVector(reference));
+          },
+          "robot"_a, "weight"_a, "reference"_a = nb::none());
+  nb::class_<TorqueCost, TangentCost>(
+      m, "TorqueCost", "0.5 |u - u_ref|²_W; u_ref e.g. robot.gravity_torque(q_ref) (0 by default).")
+      .def(
+          "__init__",
+          [](TorqueCost* self, const Robot& robot, nb::handle weight,
+             const std::optional<Vector>& reference) {
+            new (self) TorqueCost(robot, toWeight(weight, robot.nv()), optionalVector(reference));
+          },
+          "robot"_a, "weight"_a, "reference"_a = nb::none());
 
   nb::class_<FramePositionCost, CostTerm>(m, "FramePositionCost",
                                           "0.5 |p_frame(q) - p_ref|²_W, position of a frame in the world.")
-      .def("__init__",
-           [](FramePositionCost* self, const Robot& robot, const std::string& frame, nb::handle weight,
-              const Vector& reference) {
-             new (self) FramePositionCost(robot, frame, toWeight(weight, 3), reference);
-           },
-           "robot"_a, "frame"_a, "weight"_a, "reference"_a)
+      .def(
+          "__init__",
+          [](FramePositionCost* self, const Robot& robot, const std::string& frame, nb::handle weight,
+             const Vector& reference) {
+            new (self) FramePositionCost(robot, frame, toWeight(weight, 3), reference);
+          },
+          "robot"_a, "frame"_a, "weight"_a, "reference"_a)
       .def_prop_ro("frame", &FramePositionCost::frameName)
       .def_prop_rw("reference", &FramePositionCost::reference, &FramePositionCost::setReference);
 
   nb::class_<FramePlacementCost, CostTerm>(
       m, "FramePlacementCost",
       "0.5 |log6(M_ref⁻¹ M_frame(q))|²_W, placement of a frame in SE(3); weight order (linear, angular).")
-      .def("__init__",
-           [](FramePlacementCost* self, const Robot& robot, const std::string& frame, nb::handle weight,
-              nb::handle reference) {
-             new (self) FramePlacementCost(robot, frame, toWeight(weight, 6), toPlacement(reference));
-           },
-           "robot"_a, "frame"_a, "weight"_a, "reference"_a, "reference: a pinocchio.SE3 or a 4x4 matrix.")
+      .def(
+          "__init__",
+          [](FramePlacementCost* self, const Robot& robot, const std::string& frame, nb::handle weight,
+             nb::handle reference) {
+            new (self) FramePlacementCost(robot, frame, toWeight(weight, 6), toPlacement(reference));
+          },
+          "robot"_a, "frame"_a, "weight"_a, "reference"_a, "reference: a pinocchio.SE3 or a 4x4 matrix.")
       .def_prop_ro("frame", &FramePlacementCost::frameName)
       .def_prop_rw(
-          "reference", [](const FramePlacementCost& c) { return Eigen::Matrix4d(c.reference().toHomogeneousMatrix()); },
+          "reference",
+          [](const FramePlacementCost& c) { return Eigen::Matrix4d(c.reference().toHomogeneousMatrix()); },
           [](FramePlacementCost& c, nb::handle M) { c.setReference(toPlacement(M)); },
           "The target placement as a 4x4 homogeneous matrix (a pinocchio.SE3 is accepted when setting).");
 
   nb::class_<Problem>(m, "Problem",
                       "Optimal control problem: horizon T [s], N stages (Δτ = T/N), initial state (q0, v0),\n"
                       "running costs l(y_i) Δτ and terminal costs φ(q_N, v_N).")
-      .def("__init__",
-           [](Problem* self, std::shared_ptr<Robot> robot, double T, int N) { new (self) Problem(robot, T, N); },
-           "robot"_a, "T"_a, "N"_a)
+      .def(
+          "__init__",
+          [](Problem* self, std::shared_ptr<Robot> robot, double T, int N) {
+            new (self) Problem(robot, T, N);
+          },
+          "robot"_a, "T"_a, "N"_a)
       .def(
           "add_running_cost",
           [](Problem& p, std::shared_ptr<CostTerm> cost, std::optional<int> stage) {
@@ -132,8 +148,8 @@ void bindOcp(nb::module_& m) {
           "cost"_a, "stage"_a = nb::none(),
           "Adds a cost to every running stage, or to one stage (0 <= stage < N) for stage-wise references.")
       .def(
-          "add_terminal_cost", [](Problem& p, std::shared_ptr<CostTerm> cost) { p.addTerminalCost(cost); }, "cost"_a,
-          "Adds a terminal cost (on q or v only).")
+          "add_terminal_cost", [](Problem& p, std::shared_ptr<CostTerm> cost) { p.addTerminalCost(cost); },
+          "cost"_a, "Adds a terminal cost (on q or v only).")
       .def("clear_costs", &Problem::clearCosts)
       .def("set_initial_state", &Problem::setInitialState, "q0"_a, "v0"_a, "Initial state (q̄, v̄) of (3).")
       .def_prop_ro("robot", [](const Problem& p) { return std::const_pointer_cast<Robot>(p.robotPtr()); })
@@ -142,10 +158,13 @@ void bindOcp(nb::module_& m) {
       .def_prop_ro("dt", &Problem::timeStep)
       .def_prop_ro("q0", &Problem::initialConfiguration)
       .def_prop_ro("v0", &Problem::initialVelocity)
-      .def("num_running_costs", [](const Problem& p, int stage) {
-        if (stage < 0 || stage >= p.numStages()) throw nb::index_error("stage out of range");
-        return p.runningCosts(stage).size();
-      }, "stage"_a)
+      .def(
+          "num_running_costs",
+          [](const Problem& p, int stage) {
+            if (stage < 0 || stage >= p.numStages()) throw nb::index_error("stage out of range");
+            return p.runningCosts(stage).size();
+          },
+          "stage"_a)
       .def_prop_ro("num_terminal_costs", [](const Problem& p) { return p.terminalCosts().size(); });
 }
 

@@ -29,29 +29,34 @@ void bindRobot(nb::module_& m) {
   nb::class_<Robot>(m, "Robot",
                     "A rigid-body robot: a pinocchio model plus the algorithms kido needs (RNEA and its "
                     "derivatives, configuration-space difference/integrate and their Jacobians, frames).")
-      .def("__init__",
-           [](Robot* self, nb::handle model, const std::vector<std::string>& locked_joints,
-              const std::optional<Vector>& locked_configuration) {
-             new (self) Robot(fromModel(model, locked_joints, locked_configuration));
-           },
-           "model"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
-           "From a pinocchio.Model built in Python (copied). Joints in locked_joints are fixed at\n"
-           "locked_configuration (the neutral configuration by default).")
-      .def_static("from_urdf",
-                  [](const std::string& path, const std::vector<std::string>& locked,
-                     const std::optional<Vector>& q) { return Robot::fromUrdfFile(path, locked, optionalVector(q)); },
-                  "path"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
-                  "Parses a URDF file (fixed base).")
-      .def_static("from_urdf_string",
-                  [](const std::string& xml, const std::vector<std::string>& locked,
-                     const std::optional<Vector>& q) { return Robot::fromUrdfString(xml, locked, optionalVector(q)); },
-                  "xml"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
-                  "Parses a URDF given as an XML string (fixed base).")
-      .def("with_locked_joints",
-           [](const Robot& r, const std::vector<std::string>& joints, const std::optional<Vector>& q) {
-             return r.withLockedJoints(joints, optionalVector(q));
-           },
-           "joints"_a, "configuration"_a = nb::none(), "A copy with the named joints fixed.")
+      .def(
+          "__init__",
+          [](Robot* self, nb::handle model, const std::vector<std::string>& locked_joints,
+             const std::optional<Vector>& locked_configuration) {
+            new (self) Robot(fromModel(model, locked_joints, locked_configuration));
+          },
+          "model"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
+          "From a pinocchio.Model built in Python (copied). Joints in locked_joints are fixed at\n"
+          "locked_configuration (the neutral configuration by default).")
+      .def_static(
+          "from_urdf",
+          [](const std::string& path, const std::vector<std::string>& locked,
+             const std::optional<Vector>& q) { return Robot::fromUrdfFile(path, locked, optionalVector(q)); },
+          "path"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
+          "Parses a URDF file (fixed base).")
+      .def_static(
+          "from_urdf_string",
+          [](const std::string& xml, const std::vector<std::string>& locked, const std::optional<Vector>& q) {
+            return Robot::fromUrdfString(xml, locked, optionalVector(q));
+          },
+          "xml"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
+          "Parses a URDF given as an XML string (fixed base).")
+      .def(
+          "with_locked_joints",
+          [](const Robot& r, const std::vector<std::string>& joints, const std::optional<Vector>& q) {
+            return r.withLockedJoints(joints, optionalVector(q));
+          },
+          "joints"_a, "configuration"_a = nb::none(), "A copy with the named joints fixed.")
       .def_prop_ro("nq", &Robot::nq, "Size of a configuration vector.")
       .def_prop_ro("nv", &Robot::nv, "Size of a velocity/acceleration/torque vector.")
       .def_prop_ro("name", &Robot::name)
@@ -59,80 +64,90 @@ void bindRobot(nb::module_& m) {
       .def_prop_ro("frame_names", &Robot::frameNames)
       .def_prop_ro("lower_position_limit", &Robot::lowerPositionLimit)
       .def_prop_ro("upper_position_limit", &Robot::upperPositionLimit)
-      .def_prop_ro("model", [](const Robot& r) { return modelToPython(r.model()); },
-                   "A copy of the underlying model as a pinocchio.Model.")
+      .def_prop_ro(
+          "model", [](const Robot& r) { return modelToPython(r.model()); },
+          "A copy of the underlying model as a pinocchio.Model.")
       .def("neutral_configuration", &Robot::neutralConfiguration)
       .def("random_configuration", &Robot::randomConfiguration)
-      .def("rnea",
-           [](const Robot& r, const Vector& q, const Vector& v, const Vector& a) {
-             r.checkConfiguration(q, "rnea(q)");
-             r.checkTangent(v, "rnea(v)");
-             r.checkTangent(a, "rnea(a)");
-             RobotData data = r.createData();
-             r.rnea(data, q, v, a);
-             return Vector(data.pin.tau);
-           },
-           "q"_a, "v"_a, "a"_a, "Inverse dynamics ID(q, v, a) = M(q) a + h(q, v) (RNEA).")
-      .def("rnea_derivatives",
-           [](const Robot& r, const Vector& q, const Vector& v, const Vector& a) {
-             r.checkConfiguration(q, "rnea_derivatives(q)");
-             r.checkTangent(v, "rnea_derivatives(v)");
-             r.checkTangent(a, "rnea_derivatives(a)");
-             RobotData data = r.createData();
-             r.rneaDerivatives(data, q, v, a);
-             return std::make_tuple(Vector(data.pin.tau), Matrix(data.pin.dtau_dq), Matrix(data.pin.dtau_dv),
-                                    Matrix(data.pin.M));
-           },
-           "q"_a, "v"_a, "a"_a, "(tau, dtau_dq, dtau_dv, dtau_da = M(q)).")
+      .def(
+          "rnea",
+          [](const Robot& r, const Vector& q, const Vector& v, const Vector& a) {
+            r.checkConfiguration(q, "rnea(q)");
+            r.checkTangent(v, "rnea(v)");
+            r.checkTangent(a, "rnea(a)");
+            RobotData data = r.createData();
+            r.rnea(data, q, v, a);
+            return Vector(data.pin.tau);
+          },
+          "q"_a, "v"_a, "a"_a, "Inverse dynamics ID(q, v, a) = M(q) a + h(q, v) (RNEA).")
+      .def(
+          "rnea_derivatives",
+          [](const Robot& r, const Vector& q, const Vector& v, const Vector& a) {
+            r.checkConfiguration(q, "rnea_derivatives(q)");
+            r.checkTangent(v, "rnea_derivatives(v)");
+            r.checkTangent(a, "rnea_derivatives(a)");
+            RobotData data = r.createData();
+            r.rneaDerivatives(data, q, v, a);
+            return std::make_tuple(Vector(data.pin.tau), Matrix(data.pin.dtau_dq), Matrix(data.pin.dtau_dv),
+                                   Matrix(data.pin.M));
+          },
+          "q"_a, "v"_a, "a"_a, "(tau, dtau_dq, dtau_dv, dtau_da = M(q)).")
       .def("gravity_torque", &Robot::gravityTorque, "q"_a, "Gravity compensation torque g(q) = ID(q, 0, 0).")
       .def("forward_dynamics", &Robot::forwardDynamics, "q"_a, "v"_a, "tau"_a, "Forward dynamics (ABA).")
-      .def("difference",
-           [](const Robot& r, const Vector& q0, const Vector& q1) {
-             r.checkConfiguration(q0, "difference(q0)");
-             r.checkConfiguration(q1, "difference(q1)");
-             Vector out(r.nv());
-             r.subtract(q1, q0, out);
-             return out;
-           },
-           "q0"_a, "q1"_a, "q1 ⊖ q0, the tangent vector w with integrate(q0, w) = q1 (pinocchio's difference).")
-      .def("difference_jacobians",
-           [](const Robot& r, const Vector& q0, const Vector& q1) {
-             r.checkConfiguration(q0, "difference_jacobians(q0)");
-             r.checkConfiguration(q1, "difference_jacobians(q1)");
-             Matrix d0 = Matrix::Zero(r.nv(), r.nv()), d1 = Matrix::Zero(r.nv(), r.nv());
-             r.subtractJacobians(q1, q0, d1, d0);
-             return std::make_tuple(d0, d1);
-           },
-           "q0"_a, "q1"_a, "Jacobians of difference(q0, q1) with respect to q0 and q1.")
-      .def("integrate",
-           [](const Robot& r, const Vector& q, const Vector& dv) {
-             r.checkConfiguration(q, "integrate(q)");
-             r.checkTangent(dv, "integrate(dv)");
-             Vector out(r.nq());
-             r.integrate(q, dv, out);
-             return out;
-           },
-           "q"_a, "dv"_a, "q ⊕ dv.")
-      .def("integrate_jacobians",
-           [](const Robot& r, const Vector& q, const Vector& dv) {
-             r.checkConfiguration(q, "integrate_jacobians(q)");
-             r.checkTangent(dv, "integrate_jacobians(dv)");
-             Matrix dq = Matrix::Zero(r.nv(), r.nv()), ddv = Matrix::Zero(r.nv(), r.nv());
-             r.integrateJacobians(q, dv, dq, ddv);
-             return std::make_tuple(dq, ddv);
-           },
-           "q"_a, "dv"_a, "Jacobians of integrate(q, dv) with respect to q and dv.")
-      .def("frame_placement",
-           [](const Robot& r, const Vector& q, const std::string& frame) {
-             r.checkConfiguration(q, "frame_placement(q)");
-             const auto id = r.frameId(frame);
-             RobotData data = r.createData();
-             r.framesForwardKinematics(data, q);
-             return Eigen::Matrix4d(data.pin.oMf[id].toHomogeneousMatrix());
-           },
-           "q"_a, "frame"_a, "World placement of a frame as a 4x4 homogeneous matrix.")
+      .def(
+          "difference",
+          [](const Robot& r, const Vector& q0, const Vector& q1) {
+            r.checkConfiguration(q0, "difference(q0)");
+            r.checkConfiguration(q1, "difference(q1)");
+            Vector out(r.nv());
+            r.subtract(q1, q0, out);
+            return out;
+          },
+          "q0"_a, "q1"_a,
+          "q1 ⊖ q0, the tangent vector w with integrate(q0, w) = q1 (pinocchio's difference).")
+      .def(
+          "difference_jacobians",
+          [](const Robot& r, const Vector& q0, const Vector& q1) {
+            r.checkConfiguration(q0, "difference_jacobians(q0)");
+            r.checkConfiguration(q1, "difference_jacobians(q1)");
+            Matrix d0 = Matrix::Zero(r.nv(), r.nv()), d1 = Matrix::Zero(r.nv(), r.nv());
+            r.subtractJacobians(q1, q0, d1, d0);
+            return std::make_tuple(d0, d1);
+          },
+          "q0"_a, "q1"_a, "Jacobians of difference(q0, q1) with respect to q0 and q1.")
+      .def(
+          "integrate",
+          [](const Robot& r, const Vector& q, const Vector& dv) {
+            r.checkConfiguration(q, "integrate(q)");
+            r.checkTangent(dv, "integrate(dv)");
+            Vector out(r.nq());
+            r.integrate(q, dv, out);
+            return out;
+          },
+          "q"_a, "dv"_a, "q ⊕ dv.")
+      .def(
+          "integrate_jacobians",
+          [](const Robot& r, const Vector& q, const Vector& dv) {
+            r.checkConfiguration(q, "integrate_jacobians(q)");
+            r.checkTangent(dv, "integrate_jacobians(dv)");
+            Matrix dq = Matrix::Zero(r.nv(), r.nv()), ddv = Matrix::Zero(r.nv(), r.nv());
+            r.integrateJacobians(q, dv, dq, ddv);
+            return std::make_tuple(dq, ddv);
+          },
+          "q"_a, "dv"_a, "Jacobians of integrate(q, dv) with respect to q and dv.")
+      .def(
+          "frame_placement",
+          [](const Robot& r, const Vector& q, const std::string& frame) {
+            r.checkConfiguration(q, "frame_placement(q)");
+            const auto id = r.frameId(frame);
+            RobotData data = r.createData();
+            r.framesForwardKinematics(data, q);
+            return Eigen::Matrix4d(data.pin.oMf[id].toHomogeneousMatrix());
+          },
+          "q"_a, "frame"_a, "World placement of a frame as a 4x4 homogeneous matrix.")
       .def("__repr__", [](const Robot& r) {
-        return "kido.Robot('" + r.name() + "', nq=" + std::to_string(r.nq()) + ", nv=" + std::to_string(r.nv()) + ")";
+        return "kido.Robot('" + r.name() + "', nq=" + std::to_string(r.nq()) +
+               ", nv=" + std::to_string(r.nv()) + ")";
       });
 }
 

@@ -45,9 +45,16 @@ struct PyResult {
 
 PyResult makeResult(const Solver& solver, SolverResult r) {
   const Solution& s = solver.solution();
-  return PyResult{std::move(r),     stack(s.q),     stack(s.v),     stack(s.a),
-                  stack(s.u),       stack(s.beta),  stack(s.lambda), stack(s.gamma),
-                  solver.accelerationFeedbackGain(), solver.torqueFeedbackGain()};
+  return PyResult{std::move(r),
+                  stack(s.q),
+                  stack(s.v),
+                  stack(s.a),
+                  stack(s.u),
+                  stack(s.beta),
+                  stack(s.lambda),
+                  stack(s.gamma),
+                  solver.accelerationFeedbackGain(),
+                  solver.torqueFeedbackGain()};
 }
 
 nb::dict historyDict(const SolverResult& r) {
@@ -92,7 +99,8 @@ void bindSolver(nb::module_& m) {
   nb::class_<SolverOptions>(m, "SolverOptions", "Options of kido.Solver.")
       .def(nb::init<>())
       .def_rw("max_iterations", &SolverOptions::max_iterations)
-      .def_rw("kkt_tolerance", &SolverOptions::kkt_tolerance, "Stop when the KKT error (l2 norm) is at most this.")
+      .def_rw("kkt_tolerance", &SolverOptions::kkt_tolerance,
+              "Stop when the KKT error (l2 norm) is at most this.")
       .def_rw("threads", &SolverOptions::threads, "OpenMP threads over stages (Algorithm 1, lines 1–3, 7–9).")
       .def_rw("verbose", &SolverOptions::verbose, "Print an iteration table.")
       .def_rw("line_search", &SolverOptions::line_search,
@@ -112,8 +120,9 @@ void bindSolver(nb::module_& m) {
       });
 
   nb::class_<PyResult>(m, "SolverResult", "Outcome of Solver.solve(): status, statistics and trajectories.")
-      .def_prop_ro("status", [](const PyResult& r) { return std::string(toString(r.result.status)); },
-                   "'converged', 'max_iterations', 'line_search_failed' or 'numerical_failure'.")
+      .def_prop_ro(
+          "status", [](const PyResult& r) { return std::string(toString(r.result.status)); },
+          "'converged', 'max_iterations', 'line_search_failed' or 'numerical_failure'.")
       .def_prop_ro("converged", [](const PyResult& r) { return r.result.converged(); })
       .def_prop_ro("reason", [](const PyResult& r) { return r.result.reason; })
       .def_prop_ro("iterations", [](const PyResult& r) { return r.result.iterations; })
@@ -122,9 +131,10 @@ void bindSolver(nb::module_& m) {
       .def_prop_ro("primal_residual", [](const PyResult& r) { return r.result.primal_residual; })
       .def_prop_ro("dual_residual", [](const PyResult& r) { return r.result.dual_residual; })
       .def_prop_ro("solve_time_ms", [](const PyResult& r) { return r.result.solve_time_ms; })
-      .def_prop_ro("history", [](const PyResult& r) { return historyDict(r.result); },
-                   "Per-iteration statistics as a dict of arrays (iteration, cost, kkt_error, primal_residual,\n"
-                   "dual_residual, step_size, time_ms).")
+      .def_prop_ro(
+          "history", [](const PyResult& r) { return historyDict(r.result); },
+          "Per-iteration statistics as a dict of arrays (iteration, cost, kkt_error, primal_residual,\n"
+          "dual_residual, step_size, time_ms).")
       .def_ro("q", &PyResult::q, "Configurations, shape (N+1, nq).")
       .def_ro("v", &PyResult::v, "Velocities, shape (N+1, nv).")
       .def_ro("a", &PyResult::a, "Accelerations, shape (N, nv).")
@@ -136,19 +146,21 @@ void bindSolver(nb::module_& m) {
       .def_ro("torque_gain", &PyResult::K_u, "Δu_0 = K Δx_0 at stage 0, shape (nv, 2 nv), x = (q, v).")
       .def("__repr__", [](const PyResult& r) {
         std::ostringstream s;
-        s << "kido.SolverResult(status='" << toString(r.result.status) << "', iterations=" << r.result.iterations
-          << ", kkt_error=" << r.result.kkt_error << ", cost=" << r.result.cost << ")";
+        s << "kido.SolverResult(status='" << toString(r.result.status)
+          << "', iterations=" << r.result.iterations << ", kkt_error=" << r.result.kkt_error
+          << ", cost=" << r.result.cost << ")";
         return s.str();
       });
 
   nb::class_<Solver>(m, "Solver",
                      "The paper's IDRR solver: Newton's method on the inverse-dynamics KKT system with the\n"
                      "torques condensed out and a Riccati recursion (Algorithm 1).")
-      .def("__init__",
-           [](Solver* self, std::shared_ptr<Problem> problem, const std::optional<SolverOptions>& options) {
-             new (self) Solver(problem, options ? *options : SolverOptions());
-           },
-           "problem"_a, "options"_a = nb::none())
+      .def(
+          "__init__",
+          [](Solver* self, std::shared_ptr<Problem> problem, const std::optional<SolverOptions>& options) {
+            new (self) Solver(problem, options ? *options : SolverOptions());
+          },
+          "problem"_a, "options"_a = nb::none())
       .def(
           "solve",
           [](Solver& s) {
@@ -174,8 +186,9 @@ void bindSolver(nb::module_& m) {
           },
           nb::rv_policy::reference_internal,
           "The solver's options (changes apply to the next solve(); they are checked then).")
-      .def("kkt_error", [](Solver& s) { return s.evaluate(); },
-           "KKT error of (2)–(4), (8)–(11) at the current iterate.");
+      .def(
+          "kkt_error", [](Solver& s) { return s.evaluate(); },
+          "KKT error of (2)–(4), (8)–(11) at the current iterate.");
 }
 
 }  // namespace kido::python

@@ -2,6 +2,7 @@
 // Receiving and returning pinocchio.Model objects of pinocchio's Boost.Python bindings.
 
 #include <nanobind/nanobind.h>
+
 #include <pinocchio/multibody.hpp>
 
 namespace kido::python {

@@ -37,6 +37,7 @@ def reaching_problem(robot: Robot = None, q0=None, v0=None, T: float = 1.0, N: i
     problem.add_terminal_cost(VelocityCost(robot, 1.0))
     if q0 is not None or v0 is not None:
         problem.set_initial_state(
-            q0 if q0 is not None else robot.neutral_configuration(), v0 if v0 is not None else np.zeros(robot.nv)
+            q0 if q0 is not None else robot.neutral_configuration(),
+            v0 if v0 is not None else np.zeros(robot.nv),
         )
     return problem

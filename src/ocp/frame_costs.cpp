@@ -1,8 +1,7 @@
 #include "kido/ocp/frame_costs.hpp"
 
-#include <stdexcept>
-
 #include <pinocchio/spatial/explog.hpp>
+#include <stdexcept>
 
 namespace kido {
 
@@ -27,7 +26,8 @@ void FramePositionCost::setReference(const Vector& reference) {
   reference_ = reference;
 }
 
-void FramePositionCost::residual(CostData& data, const Robot&, RobotData& robot_data, const StagePoint&) const {
+void FramePositionCost::residual(CostData& data, const Robot&, RobotData& robot_data,
+                                 const StagePoint&) const {
   data.r.noalias() = robot_data.pin.oMf[frame_].translation() - reference_;
 }
 
@@ -56,7 +56,8 @@ std::unique_ptr<CostData> FramePlacementCost::createData(const Robot& robot) con
   return std::make_unique<FramePlacementCostData>(robot.nv());
 }
 
-void FramePlacementCost::residual(CostData& data, const Robot&, RobotData& robot_data, const StagePoint&) const {
+void FramePlacementCost::residual(CostData& data, const Robot&, RobotData& robot_data,
+                                  const StagePoint&) const {
   auto& d = static_cast<FramePlacementCostData&>(data);
   d.error = reference_inverse_ * robot_data.pin.oMf[frame_];
   d.r = pinocchio::log6(d.error).toVector();

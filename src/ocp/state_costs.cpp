@@ -49,10 +49,17 @@ void TangentCost::setReference(const Vector& reference) {
 
 void TangentCost::residual(CostData& data, const Robot&, RobotData&, const StagePoint& x) const {
   switch (variable_) {
-    case StageVariable::v: data.r.noalias() = x.v - reference_; break;
-    case StageVariable::a: data.r.noalias() = x.a - reference_; break;
-    case StageVariable::u: data.r.noalias() = x.u - reference_; break;
-    case StageVariable::q: break;  // not constructible: configurations go through ConfigurationCost
+    case StageVariable::v:
+      data.r.noalias() = x.v - reference_;
+      break;
+    case StageVariable::a:
+      data.r.noalias() = x.a - reference_;
+      break;
+    case StageVariable::u:
+      data.r.noalias() = x.u - reference_;
+      break;
+    case StageVariable::q:
+      break;  // not constructible: configurations go through ConfigurationCost
   }
 }
 

@@ -11,7 +11,9 @@ void symmetrize(Eigen::MatrixXd& P) {
 }  // namespace
 
 LQStage::LQStage(int n)
-    : H(Eigen::MatrixXd::Zero(3 * n, 3 * n)), h(Eigen::VectorXd::Zero(3 * n)), b(Eigen::VectorXd::Zero(2 * n)) {}
+    : H(Eigen::MatrixXd::Zero(3 * n, 3 * n)),
+      h(Eigen::VectorXd::Zero(3 * n)),
+      b(Eigen::VectorXd::Zero(2 * n)) {}
 
 RiccatiFactor::RiccatiFactor(int n)
     : P(Eigen::MatrixXd::Zero(2 * n, 2 * n)),

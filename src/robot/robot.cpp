@@ -3,12 +3,11 @@
 
 #include <cmath>
 #include <fstream>
-#include <sstream>
-#include <stdexcept>
-
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/model.hpp>
 #include <pinocchio/parsers/urdf.hpp>
+#include <sstream>
+#include <stdexcept>
 
 namespace kido {
 
@@ -32,7 +31,7 @@ bool differenceHasIdentityJacobians(const pinocchio::Model& model) {
 }
 
 std::vector<pinocchio::JointIndex> jointIdsToLock(const pinocchio::Model& model,
-                                                   const std::vector<std::string>& names) {
+                                                  const std::vector<std::string>& names) {
   std::vector<pinocchio::JointIndex> ids;
   for (const auto& name : names) {
     if (!model.existJointName(name)) {
@@ -47,7 +46,8 @@ std::vector<pinocchio::JointIndex> jointIdsToLock(const pinocchio::Model& model,
   return ids;
 }
 
-Robot buildFromParsed(pinocchio::Model&& model, const std::vector<std::string>& locked, const Vector& q_lock) {
+Robot buildFromParsed(pinocchio::Model&& model, const std::vector<std::string>& locked,
+                      const Vector& q_lock) {
   Robot robot(model);
   return locked.empty() ? robot : robot.withLockedJoints(locked, q_lock);
 }

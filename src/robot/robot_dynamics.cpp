@@ -21,7 +21,8 @@ void Robot::rneaDerivatives(RobotData& data, const ConstVectorRef& q, const Cons
   data.pin.M.setZero();
   pinocchio::computeRNEADerivatives(*model_, data.pin, q, v, a);
   // pinocchio fills only the upper triangle of M = dtau/da.
-  data.pin.M.triangularView<Eigen::StrictlyLower>() = data.pin.M.transpose().triangularView<Eigen::StrictlyLower>();
+  data.pin.M.triangularView<Eigen::StrictlyLower>() =
+      data.pin.M.transpose().triangularView<Eigen::StrictlyLower>();
 }
 
 void Robot::addInverseDynamicsHessian(RobotData& data, const ConstVectorRef& q, const ConstVectorRef& v,
@@ -56,7 +57,8 @@ Vector Robot::gravityTorque(const ConstVectorRef& q) const {
   return pinocchio::computeGeneralizedGravity(*model_, data, q);
 }
 
-Vector Robot::forwardDynamics(const ConstVectorRef& q, const ConstVectorRef& v, const ConstVectorRef& tau) const {
+Vector Robot::forwardDynamics(const ConstVectorRef& q, const ConstVectorRef& v,
+                              const ConstVectorRef& tau) const {
   checkConfiguration(q, "forwardDynamics(q)");
   checkTangent(v, "forwardDynamics(v)");
   checkTangent(tau, "forwardDynamics(tau)");

@@ -26,10 +26,14 @@ void forEachStage(int count, int threads, F&& f) {
 
 const char* toString(SolverStatus status) {
   switch (status) {
-    case SolverStatus::Converged: return "converged";
-    case SolverStatus::MaxIterations: return "max_iterations";
-    case SolverStatus::LineSearchFailed: return "line_search_failed";
-    case SolverStatus::NumericalFailure: return "numerical_failure";
+    case SolverStatus::Converged:
+      return "converged";
+    case SolverStatus::MaxIterations:
+      return "max_iterations";
+    case SolverStatus::LineSearchFailed:
+      return "line_search_failed";
+    case SolverStatus::NumericalFailure:
+      return "numerical_failure";
   }
   return "unknown";
 }

@@ -107,7 +107,8 @@ void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& d
   const Robot& robot = problem.robot();
   const int n = robot.nv();
   const int N = problem.numStages();
-  data.cost = evaluateCosts(problem.terminalCosts(), robot, StagePoint{s.q[N], s.v[N], kEmpty, kEmpty}, 1.0, data);
+  data.cost =
+      evaluateCosts(problem.terminalCosts(), robot, StagePoint{s.q[N], s.v[N], kEmpty, kEmpty}, 1.0, data);
   // (8) with δ_{q_N}(q_{N-1}, q_N) = -I.
   data.Lq = data.g.head(n) - s.lambda[N];
   data.Lv = data.g.tail(n) - s.gamma[N];

@@ -84,7 +84,10 @@ def test_weights_and_references_can_be_changed(robot):
         (lambda r: kido.Problem(r, 1.0, 0), "N must be >= 1"),
         (lambda r: kido.Problem(r, 0.0, 10), "horizon T must be a finite positive"),
         (lambda r: kido.Problem(r, float("nan"), 10), "horizon T must be a finite positive"),
-        (lambda r: kido.Problem(r, 1.0, 10).set_initial_state(np.zeros(6), np.zeros(7)), "nq = 7, got size 6"),
+        (
+            lambda r: kido.Problem(r, 1.0, 10).set_initial_state(np.zeros(6), np.zeros(7)),
+            "nq = 7, got size 6",
+        ),
         (lambda r: kido.Problem(r, 1.0, 10).set_initial_state(np.zeros(7), np.full(7, np.nan)), "NaN"),
         (lambda r: kido.ConfigurationCost(r, np.ones(3), np.zeros(7)), "weight: expected size 7"),
         (lambda r: kido.ConfigurationCost(r, 1.0, np.zeros(5)), "reference"),
@@ -92,7 +95,10 @@ def test_weights_and_references_can_be_changed(robot):
         (lambda r: kido.FramePositionCost(r, "no_such_frame", 1.0, np.zeros(3)), "unknown frame"),
         (lambda r: kido.FramePlacementCost(r, "panda_hand", 1.0, np.full((4, 4), 2.0)), "not a rotation"),
         (lambda r: kido.Problem(r, 1.0, 10).add_terminal_cost(kido.TorqueCost(r, 1.0)), "terminal stage"),
-        (lambda r: kido.Problem(r, 1.0, 10).add_running_cost(kido.TorqueCost(r, 1.0), stage=10), "out of range"),
+        (
+            lambda r: kido.Problem(r, 1.0, 10).add_running_cost(kido.TorqueCost(r, 1.0), stage=10),
+            "out of range",
+        ),
     ],
 )
 def test_bad_problem_input_raises_value_error(robot, call, message):

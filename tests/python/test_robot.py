@@ -48,8 +48,12 @@ def test_rnea_and_aba_match_pinocchio(robot, urdf_path):
     for _ in range(5):
         q, v, a, tau = (rng.uniform(-1, 1, 7) for _ in range(4))
         np.testing.assert_allclose(robot.rnea(q, v, a), pin.rnea(model, data, q, v, a), atol=1e-12)
-        np.testing.assert_allclose(robot.forward_dynamics(q, v, tau), pin.aba(model, data, q, v, tau), atol=1e-9)
-        np.testing.assert_allclose(robot.gravity_torque(q), pin.computeGeneralizedGravity(model, data, q), atol=1e-12)
+        np.testing.assert_allclose(
+            robot.forward_dynamics(q, v, tau), pin.aba(model, data, q, v, tau), atol=1e-9
+        )
+        np.testing.assert_allclose(
+            robot.gravity_torque(q), pin.computeGeneralizedGravity(model, data, q), atol=1e-12
+        )
 
 
 def central_difference(f, x, eps=1e-6):

@@ -52,7 +52,8 @@ class CostTerm {
   virtual bool needsKinematics() const { return false; }
 
  protected:
-  virtual void residual(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const = 0;
+  virtual void residual(CostData& data, const Robot& robot, RobotData& robot_data,
+                        const StagePoint& x) const = 0;
   /// Jacobian of the residual; the default is the identity (residual = variable - reference).
   virtual bool hasIdentityJacobian() const { return true; }
   virtual void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,

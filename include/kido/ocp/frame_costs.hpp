@@ -8,14 +8,16 @@ namespace kido {
 /// 0.5 |p_frame(q) - p_ref|²_W, p in the world frame; J = R(q) J_local[linear rows].
 class FramePositionCost : public CostTerm {
  public:
-  FramePositionCost(const Robot& robot, const std::string& frame, const Vector& weight, const Vector& reference);
+  FramePositionCost(const Robot& robot, const std::string& frame, const Vector& weight,
+                    const Vector& reference);
   const Vector& reference() const { return reference_; }
   void setReference(const Vector& reference);
   const std::string& frameName() const { return frame_name_; }
   bool needsKinematics() const override { return true; }
 
  protected:
-  void residual(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const override;
+  void residual(CostData& data, const Robot& robot, RobotData& robot_data,
+                const StagePoint& x) const override;
   bool hasIdentityJacobian() const override { return false; }
   void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
                         const StagePoint& x) const override;
@@ -38,7 +40,8 @@ class FramePlacementCost : public CostTerm {
   std::unique_ptr<CostData> createData(const Robot& robot) const override;
 
  protected:
-  void residual(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const override;
+  void residual(CostData& data, const Robot& robot, RobotData& robot_data,
+                const StagePoint& x) const override;
   bool hasIdentityJacobian() const override { return false; }
   void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
                         const StagePoint& x) const override;

@@ -15,7 +15,8 @@ class ConfigurationCost : public CostTerm {
   std::unique_ptr<CostData> createData(const Robot& robot) const override;
 
  protected:
-  void residual(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const override;
+  void residual(CostData& data, const Robot& robot, RobotData& robot_data,
+                const StagePoint& x) const override;
   bool hasIdentityJacobian() const override { return false; }
   void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
                         const StagePoint& x) const override;
@@ -34,7 +35,8 @@ class TangentCost : public CostTerm {
   void setReference(const Vector& reference);
 
  protected:
-  void residual(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x) const override;
+  void residual(CostData& data, const Robot& robot, RobotData& robot_data,
+                const StagePoint& x) const override;
 
  private:
   Vector reference_;

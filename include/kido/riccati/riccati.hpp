@@ -6,10 +6,9 @@
 // and scalings of the blocks of P (Section III-C), so a stage costs one n x n Cholesky and a few n x n
 // products. Independent of robots: the stages are filled by the KKT condensing.
 
-#include <vector>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <vector>
 
 namespace kido {
 
@@ -24,10 +23,10 @@ struct LQStage {
 /// Workspace and result of one backward step.
 struct RiccatiFactor {
   explicit RiccatiFactor(int n);
-  Eigen::MatrixXd P;  ///< 2n x 2n value-function Hessian
-  Eigen::VectorXd p;  ///< 2n value-function gradient
-  Eigen::MatrixXd K;  ///< n x 2n feedback gain, w = K x + k
-  Eigen::VectorXd k;  ///< n
+  Eigen::MatrixXd P;         ///< 2n x 2n value-function Hessian
+  Eigen::VectorXd p;         ///< 2n value-function gradient
+  Eigen::MatrixXd K;         ///< n x 2n feedback gain, w = K x + k
+  Eigen::VectorXd k;         ///< n
   Eigen::MatrixXd Qxx, Qxw;  ///< 2n x 2n, 2n x n
   Eigen::VectorXd qx, qw, c;
   Eigen::LLT<Eigen::MatrixXd> Qww;

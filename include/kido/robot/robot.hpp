@@ -2,12 +2,11 @@
 // Robot: a stateless wrapper of a pinocchio::Model with the few rigid-body algorithms kido needs.
 // All workspace lives in RobotData (createData()), so one Robot serves every stage and thread.
 
+#include <Eigen/Core>
 #include <memory>
+#include <pinocchio/multibody.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <pinocchio/multibody.hpp>
 
 namespace kido {
 
@@ -37,7 +36,8 @@ class Robot {
   static Robot fromUrdfString(const std::string& xml, const std::vector<std::string>& locked_joints = {},
                               const Vector& locked_configuration = Vector());
   /// A copy of this robot with the named joints fixed (pinocchio::buildReducedModel).
-  Robot withLockedJoints(const std::vector<std::string>& joints, const Vector& configuration = Vector()) const;
+  Robot withLockedJoints(const std::vector<std::string>& joints,
+                         const Vector& configuration = Vector()) const;
 
   int nq() const { return model_->nq; }
   int nv() const { return model_->nv; }
@@ -72,7 +72,8 @@ class Robot {
                          MatrixRef d_dq0) const;
   void integrate(const ConstVectorRef& q, const ConstVectorRef& dv, VectorRef out) const;
   /// Jacobians of integrate(q, dv) with respect to q (in the tangent space) and dv.
-  void integrateJacobians(const ConstVectorRef& q, const ConstVectorRef& dv, MatrixRef d_dq, MatrixRef d_ddv) const;
+  void integrateJacobians(const ConstVectorRef& q, const ConstVectorRef& dv, MatrixRef d_dq,
+                          MatrixRef d_ddv) const;
   Vector neutralConfiguration() const;
   Vector randomConfiguration() const;
   Vector lowerPositionLimit() const { return model_->lowerPositionLimit; }

@@ -13,9 +13,9 @@ struct Solution {
   Solution() = default;
   Solution(int nq, int nv, int num_stages);
   int numStages() const { return static_cast<int>(a.size()); }
-  std::vector<Vector> q, v;  ///< N + 1
-  std::vector<Vector> a, u;  ///< N
-  std::vector<Vector> beta;  ///< N
+  std::vector<Vector> q, v;           ///< N + 1
+  std::vector<Vector> a, u;           ///< N
+  std::vector<Vector> beta;           ///< N
   std::vector<Vector> lambda, gamma;  ///< N + 1
 };
 
@@ -25,9 +25,9 @@ struct Solution {
 struct Direction {
   Direction() = default;
   Direction(int nv, int num_stages);
-  std::vector<Vector> dq, dv;  ///< N + 1
-  std::vector<Vector> da, du;  ///< N
-  std::vector<Vector> beta;    ///< N
+  std::vector<Vector> dq, dv;         ///< N + 1
+  std::vector<Vector> da, du;         ///< N
+  std::vector<Vector> beta;           ///< N
   std::vector<Vector> lambda, gamma;  ///< N + 1
 };
 

@@ -17,14 +17,14 @@ enum class SolverStatus { Converged, MaxIterations, LineSearchFailed, NumericalF
 const char* toString(SolverStatus status);
 
 struct SolverOptions {
-  int max_iterations = 300;  ///< Gauss-Newton converges linearly: a few of the paper's trials need ~200
+  int max_iterations = 300;     ///< Gauss-Newton converges linearly: a few of the paper's trials need ~200
   double kkt_tolerance = 1e-8;  ///< stop when the l2 norm of the KKT residual is at most this
-  int threads = 1;              ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
-  bool verbose = false;         ///< print an iteration table to stdout
-  bool line_search = true;      ///< backtracking on an l1 merit function; false: full Newton steps
-  double armijo = 1e-4;         ///< sufficient-decrease constant of the line search
-  double backtracking = 0.5;    ///< step reduction factor
-  double min_step = 1e-8;       ///< the line search fails below this step size
+  int threads = 1;          ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
+  bool verbose = false;     ///< print an iteration table to stdout
+  bool line_search = true;  ///< backtracking on an l1 merit function; false: full Newton steps
+  double armijo = 1e-4;     ///< sufficient-decrease constant of the line search
+  double backtracking = 0.5;  ///< step reduction factor
+  double min_step = 1e-8;     ///< the line search fails below this step size
   /// false: the paper's Gauss-Newton Hessian (second derivatives of ID dropped). true: add β^T ∇²ID Δτ
   /// (pinocchio's second-order RNEA derivatives, ~6x the cost of the first-order ones) for fast local
   /// convergence where Gauss-Newton converges slowly; an iteration whose Riccati recursion then meets an

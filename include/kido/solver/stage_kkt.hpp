@@ -22,9 +22,9 @@ struct StageKKTData {
 
   double cost = 0;  ///< l(y_i) Δτ, or φ(q_N, v_N) on the terminal stage
   Vector g;         ///< cost gradient over (q, v, a, u) (terminal: (q, v)), Δτ-scaled
-  Matrix H;  ///< Lagrangian Hessian: Gauss-Newton cost Hessian (block diagonal, each cost depends on one
-             ///< variable), plus β^T ∇²ID Δτ in the (q, v, a) block with the exact Hessian
-  Matrix dID;       ///< [ID_q, ID_v, ID_a], n x 3n
+  Matrix H;    ///< Lagrangian Hessian: Gauss-Newton cost Hessian (block diagonal, each cost depends on one
+               ///< variable), plus β^T ∇²ID Δτ in the (q, v, a) block with the exact Hessian
+  Matrix dID;  ///< [ID_q, ID_v, ID_a], n x 3n
   Vector id_residual;     ///< ID(q, v, a) - u, of (2)
   Vector state_residual;  ///< (4): (δ(q_i, q_{i+1}) + v_i Δτ, v_i - v_{i+1} + a_i Δτ)
   Vector Lq, Lv, La, Lu;  ///< stationarity residuals (8)–(11)
