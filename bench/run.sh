@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# One command for the kido vs crocoddyl benchmark: builds the kido core (unless KIDO_CMAKE_PREFIX names an
+# installed kido), builds bench/ against it and crocoddyl 3.2.1 from the venv, and runs bench_arm with the
+# arguments given here, e.g.
+#   bash bench/run.sh                 # full run (a few minutes), JSON in build/bench/bench_arm.json
+#   bash bench/run.sh --quick         # seconds; exits non-zero if a correctness check fails
+#   KIDO_CMAKE_PREFIX=.venv/lib/python3.11/site-packages/kido bash bench/run.sh --quick
+# Environment: KIDO_VENV (default <repo>/.venv), KIDO_CMAKE_PREFIX (installed kido prefix, skips the core
+# build), KIDO_BENCH_JOBS (build parallelism, default 2). Build output goes to stderr, the table to stdout.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="${KIDO_VENV:-$ROOT/.venv}"
+JOBS="${KIDO_BENCH_JOBS:-2}"
+
+if [[ -x "$VENV/bin/cmeel" ]]; then
+  CMEEL_PREFIX="$("$VENV/bin/cmeel" cmake 2>/dev/null | tail -n 1)"
+else
+  CMEEL_PREFIX="$(ls -d "$VENV"/lib/python3*/site-packages/cmeel.prefix 2>/dev/null | head -n 1 || true)"
+fi
+if [[ -z "$CMEEL_PREFIX" || ! -d "$CMEEL_PREFIX/lib/cmake/crocoddyl" ]]; then
+  echo "bench/run.sh: no crocoddyl CMake package under the venv's cmeel prefix ('$CMEEL_PREFIX');" \
+       "expected the venv at $VENV with pin 4.0.0 and crocoddyl 3.2.1 (requirements.txt)" >&2
+  exit 2
+fi
+
+GENERATOR=()
+if command -v ninja >/dev/null 2>&1; then GENERATOR=(-G Ninja); fi
+LAUNCHER=()
+if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+
+{
+  if [[ -n "${KIDO_CMAKE_PREFIX:-}" ]]; then
+    KIDO_PREFIX="$(cd "$KIDO_CMAKE_PREFIX" && pwd)"
+    echo "bench/run.sh: using the installed kido in $KIDO_PREFIX"
+    KIDO_BENCH_SOURCE="installed package in $KIDO_PREFIX"
+  else
+    KIDO_PREFIX="$ROOT/build/install-bench"
+    # A fresh generator choice needs a fresh build dir: keep whatever the existing cache uses.
+    CORE_GEN=("${GENERATOR[@]}")
+    if [[ -f "$ROOT/build/dev-bench/CMakeCache.txt" ]]; then CORE_GEN=(); fi
+    cmake -S "$ROOT" -B "$ROOT/build/dev-bench" "${CORE_GEN[@]}" "${LAUNCHER[@]}" \
+      -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$CMEEL_PREFIX" -DKIDO_BUILD_PYTHON=OFF
+    cmake --build "$ROOT/build/dev-bench" -j "$JOBS"
+    cmake --install "$ROOT/build/dev-bench" --prefix "$KIDO_PREFIX"
+    KIDO_BENCH_SOURCE="$(git -C "$ROOT" describe --always --dirty 2>/dev/null || echo unknown), built in build/dev-bench"
+  fi
+
+  BENCH_GEN=("${GENERATOR[@]}")
+  if [[ -f "$ROOT/build/bench/CMakeCache.txt" ]]; then BENCH_GEN=(); fi
+  # -Ukido_DIR: re-locate kido on every run, so switching KIDO_CMAKE_PREFIX takes effect.
+  cmake -S "$ROOT/bench" -B "$ROOT/build/bench" "${BENCH_GEN[@]}" "${LAUNCHER[@]}" -Ukido_DIR \
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$KIDO_PREFIX;$CMEEL_PREFIX"
+  cmake --build "$ROOT/build/bench" -j "$JOBS"
+} >&2
+
+export KIDO_BENCH_SOURCE
+exec "$ROOT/build/bench/bench_arm" "$@"
