@@ -12,7 +12,9 @@ struct ConfigurationCostData : CostData {
 }  // namespace
 
 ConfigurationCost::ConfigurationCost(const Robot& robot, const Vector& weight, const Vector& reference)
-    : CostTerm("ConfigurationCost", StageVariable::q, robot.nv(), weight), nq_(robot.nq()) {
+    : CostTerm("ConfigurationCost", StageVariable::q, robot.nv(), weight),
+      nq_(robot.nq()),
+      identity_jacobian_(robot.hasEuclideanTangent()) {
   setReference(reference);
 }
 
@@ -22,7 +24,10 @@ void ConfigurationCost::setReference(const Vector& reference) {
 }
 
 void ConfigurationCost::residual(CostData& data, const Robot& robot, RobotData&, const StagePoint& x) const {
-  robot.subtract(x.q, reference_, data.r);
+  if (identity_jacobian_ && nq_ == robot.nv())
+    data.r.noalias() = x.q - reference_;  // R^n: skips pinocchio's per-joint Lie-group dispatch
+  else
+    robot.subtract(x.q, reference_, data.r);
 }
 
 std::unique_ptr<CostData> ConfigurationCost::createData(const Robot& robot) const {

@@ -1,12 +1,52 @@
 #include "kido/riccati/riccati.hpp"
 
+#include <cmath>
+
 namespace kido {
 
 namespace {
-// In place, without the temporary that 0.5 * (P + P^T) would allocate.
-void symmetrize(Eigen::MatrixXd& P) {
-  for (Eigen::Index j = 0; j < P.cols(); ++j)
-    for (Eigen::Index i = j + 1; i < P.rows(); ++i) P(i, j) = P(j, i) = 0.5 * (P(i, j) + P(j, i));
+
+// Cholesky factorisation and solves for the n x n Q_ww. Plain loops: at n <= ~40 they beat Eigen's
+// blocked LLT and triangular solves, whose set-up dominates at these sizes (profiled with callgrind).
+bool choleskyInPlace(Eigen::MatrixXd& A) {
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double d = A(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
+    if (!(d > 0)) return false;  // also catches NaN
+    const double ljj = std::sqrt(d);
+    A(j, j) = ljj;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double s = A(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) s -= A(i, k) * A(j, k);
+      A(i, j) = s / ljj;
+    }
+  }
+  return true;
+}
+
+/// Solves L X = B in place, L in the lower triangle of `factor`.
+template <typename Rhs>
+void forwardSubstitution(const Eigen::MatrixXd& factor, Rhs& B) {
+  const Eigen::Index n = factor.rows();
+  for (Eigen::Index c = 0; c < B.cols(); ++c)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double s = B(i, c);
+      for (Eigen::Index k = 0; k < i; ++k) s -= factor(i, k) * B(k, c);
+      B(i, c) = s / factor(i, i);
+    }
+}
+
+/// Solves L^T X = B in place.
+template <typename Rhs>
+void backSubstitution(const Eigen::MatrixXd& factor, Rhs& B) {
+  const Eigen::Index n = factor.rows();
+  for (Eigen::Index c = 0; c < B.cols(); ++c)
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      double s = B(i, c);
+      for (Eigen::Index k = i + 1; k < n; ++k) s -= factor(k, i) * B(k, c);
+      B(i, c) = s / factor(i, i);
+    }
 }
 }  // namespace
 
@@ -25,8 +65,9 @@ RiccatiFactor::RiccatiFactor(int n)
       qx(Eigen::VectorXd::Zero(2 * n)),
       qw(Eigen::VectorXd::Zero(n)),
       c(Eigen::VectorXd::Zero(2 * n)),
-      Qww(n),
-      Qww_matrix(Eigen::MatrixXd::Zero(n, n)) {}
+      Qww(Eigen::MatrixXd::Zero(n, n)),
+      Z(Eigen::MatrixXd::Zero(n, 2 * n)),
+      z(Eigen::VectorXd::Zero(n)) {}
 
 RiccatiRecursion::RiccatiRecursion(int n, int num_stages, double dt)
     : n_(n),
@@ -42,7 +83,7 @@ int RiccatiRecursion::backward() {
   factors_[N].p = h_N_;
   for (int i = N - 1; i >= 0; --i) {
     backwardStep(stages_[i], factors_[i + 1], factors_[i]);
-    if (factors_[i].Qww.info() != Eigen::Success) return i;
+    if (!factors_[i].Qww_positive_definite) return i;
   }
   return -1;
 }
@@ -72,8 +113,8 @@ void RiccatiRecursion::backwardStep(const LQStage& s, const RiccatiFactor& next,
   f.Qxw.topRows(n) += dt * Pqv;
   f.Qxw.bottomRows(n) += (dt * dt) * Pqv + dt * Pvv;
   // Q_ww = H_ww + B^T P B = H_ww + Δτ² P_vv.
-  f.Qww_matrix = s.H.bottomRightCorner(n, n);
-  f.Qww_matrix += (dt * dt) * Pvv;
+  f.Qww = s.H.bottomRightCorner(n, n);
+  f.Qww += (dt * dt) * Pvv;
   // q_x = h_x + A^T c, q_w = h_w + B^T c.
   f.qx = s.h.head(2 * n);
   f.qx.head(n) += cq;
@@ -81,19 +122,22 @@ void RiccatiRecursion::backwardStep(const LQStage& s, const RiccatiFactor& next,
   f.qw = s.h.tail(n);
   f.qw += dt * cv;
 
-  f.Qww.compute(f.Qww_matrix);
-  if (f.Qww.info() != Eigen::Success) return;
-  f.K = -f.Qxw.transpose();
-  f.Qww.solveInPlace(f.K);
-  f.k = -f.qw;
-  f.Qww.solveInPlace(f.k);
-
-  // P = Q_xx + Q_xw K (= Q_xx - Q_xw Q_ww^{-1} Q_wx), p = q_x + Q_xw k.
-  f.P = f.Qxx;
-  f.P.noalias() += f.Qxw * f.K;
-  symmetrize(f.P);
+  // With Q_ww = L L^T and Z = L^{-1} Q_wx, z = L^{-1} q_w: P = Q_xx - Z^T Z (a symmetric rank-n update,
+  // half the work of Q_xx + Q_xw K), p = q_x - Z^T z, K = -L^{-T} Z, k = -L^{-T} z.
+  f.Qww_positive_definite = choleskyInPlace(f.Qww);
+  if (!f.Qww_positive_definite) return;
+  f.Z = f.Qxw.transpose();
+  forwardSubstitution(f.Qww, f.Z);
+  f.z = f.qw;
+  forwardSubstitution(f.Qww, f.z);
+  for (int j = 0; j < 2 * n; ++j)
+    for (int i = j; i < 2 * n; ++i) f.P(i, j) = f.P(j, i) = f.Qxx(i, j) - f.Z.col(i).dot(f.Z.col(j));
   f.p = f.qx;
-  f.p.noalias() += f.Qxw * f.k;
+  f.p.noalias() -= f.Z.transpose() * f.z;
+  f.K = -f.Z;
+  backSubstitution(f.Qww, f.K);
+  f.k = -f.z;
+  backSubstitution(f.Qww, f.k);
 }
 
 void RiccatiRecursion::forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x,

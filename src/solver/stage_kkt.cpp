@@ -87,8 +87,15 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
   // ID_ỹ^T L_uu ID_ỹ and ID_ỹ^T (L_u + L_uu (ID - u)) remain. Solving for the new multipliers (not
   // increments) drops the multiplier terms: β cancels between L_z and ID_z^T L_u, λ and γ are unknowns.
   const auto Huu = data.H.bottomRightCorner(n, n);
-  data.HuuD.noalias() = Huu * data.dID;
-  lq.H.noalias() = data.dID.transpose() * data.HuuD;
+  data.HuuD.noalias() = Huu.lazyProduct(data.dID);
+  // ID_ỹ^T L_uu ID_ỹ is symmetric: form the upper blocks only, with coefficient-based products (faster
+  // than Eigen's blocked GEMM at these sizes), then mirror.
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r <= c; ++r)
+      lq.H.block(r * n, c * n, n, n).noalias() =
+          data.dID.middleCols(r * n, n).transpose().lazyProduct(data.HuuD.middleCols(c * n, n));
+  for (int c = 0; c < 3; ++c)
+    for (int r = c + 1; r < 3; ++r) lq.H.block(r * n, c * n, n, n) = lq.H.block(c * n, r * n, n, n).transpose();
   lq.H += data.H.topLeftCorner(3 * n, 3 * n);
   data.gu_plus_Huu_e = gu;
   data.gu_plus_Huu_e.noalias() += Huu * data.id_residual;

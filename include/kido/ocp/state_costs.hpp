@@ -17,12 +17,14 @@ class ConfigurationCost : public CostTerm {
  protected:
   void residual(CostData& data, const Robot& robot, RobotData& robot_data,
                 const StagePoint& x) const override;
-  bool hasIdentityJacobian() const override { return false; }
+  /// For a Euclidean tangent (revolute, prismatic, continuous joints) d(q ⊖ q_ref)/dq = I.
+  bool hasIdentityJacobian() const override { return identity_jacobian_; }
   void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
                         const StagePoint& x) const override;
 
  private:
   int nq_;
+  bool identity_jacobian_;
   Vector reference_;
 };
 

@@ -6,7 +6,6 @@
 // and scalings of the blocks of P (Section III-C), so a stage costs one n x n Cholesky and a few n x n
 // products. Independent of robots: the stages are filled by the KKT condensing.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>
 
@@ -29,8 +28,10 @@ struct RiccatiFactor {
   Eigen::VectorXd k;         ///< n
   Eigen::MatrixXd Qxx, Qxw;  ///< 2n x 2n, 2n x n
   Eigen::VectorXd qx, qw, c;
-  Eigen::LLT<Eigen::MatrixXd> Qww;
-  Eigen::MatrixXd Qww_matrix;
+  Eigen::MatrixXd Qww;   ///< Q_ww, then its Cholesky factor L in the lower triangle
+  bool Qww_positive_definite = false;
+  Eigen::MatrixXd Z;  ///< L^{-1} Q_wx, n x 2n
+  Eigen::VectorXd z;  ///< L^{-1} q_w
 };
 
 class RiccatiRecursion {
