@@ -151,8 +151,10 @@ CrocIterationBreakdown CrocArm::timeIteration(const std::vector<Eigen::VectorXd>
   s.solver->calcDiff();
   std::vector<double> t_diff, t_bwd, t_fwd, t_total;
   for (int k = 0; k < samples; ++k) {
-    // The forward pass overwrites the nodes' calc data with the trial point; derivatives then use slightly
-    // stale residuals, which changes values but not the amount of work.
+    // The forward pass leaves the nodes' calc data at the trial point: restore them at (xs, us), untimed, as
+    // in a solve, where the accepted rollout has just computed them. Without this the stale data feed back
+    // into the next sample's derivatives and, over many samples, the rollouts diverge.
+    s.problem->calc(xs, us);
     const auto t0 = Clock::now();
     s.problem->calcDiff(xs, us);
     const auto t1 = Clock::now();
