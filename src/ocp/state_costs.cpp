@@ -31,7 +31,9 @@ void ConfigurationCost::residual(CostData& data, const Robot& robot, RobotData&,
 }
 
 std::unique_ptr<CostData> ConfigurationCost::createData(const Robot& robot) const {
-  return std::make_unique<ConfigurationCostData>(robot.nv());
+  auto data = std::make_unique<ConfigurationCostData>(robot.nv());
+  if (identity_jacobian_) data->J.setIdentity();  // calcDiff then skips residualJacobian
+  return data;
 }
 
 void ConfigurationCost::residualJacobian(CostData& data, const Robot& robot, RobotData&,

@@ -138,6 +138,31 @@ TEST(RobotDerivatives, SubtractJacobiansMatchFiniteDifferences) {
   }
 }
 
+TEST(RobotDerivatives, IntegrateJacobiansMatchFiniteDifferences) {
+  for (const auto& [label, robot_ptr] : robots()) {
+    const Robot& robot = *robot_ptr;
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+      SCOPED_TRACE(label + ", seed " + std::to_string(seed));
+      Rng rng(150 + seed);
+      const int n = robot.nv();
+      const Vector q = randomConfiguration(robot, rng), dv = uniform(rng, n, -1, 1);
+      const Vector q_end = integrate(robot, q, dv);
+      Matrix d_dq = Matrix::Constant(n, n, 5.0), d_ddv = Matrix::Constant(n, n, -2.0);
+      robot.integrateJacobians(q, dv, d_dq, d_ddv);
+      // Tangent-space Jacobians of q ⊕ dv, measured at q ⊕ dv through δ(·, q ⊕ dv).
+      EXPECT_MATRIX_NEAR(
+          d_dq,
+          fdConfigurationJacobian(
+              robot, q, [&](const Vector& x) { return subtract(robot, integrate(robot, x, dv), q_end); }),
+          kFdTol);
+      EXPECT_MATRIX_NEAR(
+          d_ddv,
+          fdJacobian(dv, [&](const Vector& x) { return subtract(robot, integrate(robot, q, x), q_end); }),
+          kFdTol);
+    }
+  }
+}
+
 // --- cost terms ------------------------------------------------------------------------------------
 
 struct StageValues {
@@ -467,6 +492,64 @@ TEST(KKTResiduals, StationarityIsTheLagrangianGradient) {
     EXPECT_NEAR(kkt, std::sqrt(squared), 1e-6 * std::sqrt(squared));
     EXPECT_EQ(kkt, solver.kktError());
     EXPECT_NEAR(solver.kktError(), std::hypot(solver.primalResidual(), solver.dualResidual()), 1e-12 * kkt);
+  }
+}
+
+// SolverOptions::exact_hessian adds β^T ∇²ID Δτ to the (q, v, a) block of the stage Hessian. With costs whose
+// residuals are linear in (q, v, a, u) (configuration on revolute joints, velocity, acceleration, torque),
+// that block is then the exact Hessian of the Lagrangian, i.e. the Jacobian of (L_q, L_v, L_a) of (9)–(11).
+TEST(KKTResiduals, ExactHessianIsTheJacobianOfTheStationarity) {
+  const auto robot = panda();
+  const int n = robot->nv();
+  Rng rng(500);
+  ProblemSpec spec;
+  spec.N = 3;
+  spec.acceleration_cost = true;
+  const auto problem = makeProblem(robot, spec, rng);
+  const kido::Solution s0 = randomSolution(*robot, spec.N, rng);
+  for (bool exact : {true, false}) {
+    kido::SolverOptions options;
+    options.exact_hessian = exact;
+    kido::Solver solver(problem, options);
+    for (int i = 0; i < spec.N; ++i) {
+      SCOPED_TRACE(std::string(exact ? "exact" : "Gauss-Newton") + " Hessian, stage " + std::to_string(i));
+      solver.setInitialGuess(s0);
+      solver.evaluate();
+      const Matrix H = solver.stageData(i).H.topLeftCorner(3 * n, 3 * n);
+      // Jacobian of (L_q, L_v, L_a) of stage i with respect to (q_i, v_i, a_i).
+      kido::Solution s = s0;
+      auto stationarity = [&]() -> Vector {
+        solver.setInitialGuess(s);
+        solver.evaluate();
+        const kido::StageKKTData& d = solver.stageData(i);
+        Vector L(3 * n);
+        L << d.Lq, d.Lv, d.La;
+        return L;
+      };
+      Matrix J(3 * n, 3 * n);
+      J << fdConfigurationJacobian(*robot, s0.q[i],
+                                   [&](const Vector& x) {
+                                     s.q[i] = x;
+                                     return stationarity();
+                                   }),
+          fdJacobian(s0.v[i],
+                     [&](const Vector& x) {
+                       s = s0;
+                       s.v[i] = x;
+                       return stationarity();
+                     }),
+          fdJacobian(s0.a[i], [&](const Vector& x) {
+            s = s0;
+            s.a[i] = x;
+            return stationarity();
+          });
+      if (exact) {
+        EXPECT_MATRIX_NEAR(H, J, kFdTol);
+      } else {
+        // The Gauss-Newton Hessian misses β^T ∇²ID Δτ, which is not small at this iterate.
+        EXPECT_GT(relativeError(H, J), 1e-3);
+      }
+    }
   }
 }
 

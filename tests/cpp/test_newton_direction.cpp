@@ -103,6 +103,36 @@ TEST(NewtonDirection, RiccatiMatchesDenseNewtonSystem) {
   }
 }
 
+// SolverOptions::exact_hessian changes only the stage Hessians, which the dense reference reads from the
+// same stage data: the condensing and the recursion must still solve the (now exact) Newton system.
+TEST(NewtonDirection, ExactHessianRiccatiMatchesDenseNewtonSystem) {
+  unsigned seed = 1500;
+  int compared = 0;
+  for (int N : {1, 3, 8}) {
+    for (bool frame_costs : {false, true}) {
+      SCOPED_TRACE("N = " + std::to_string(N) + (frame_costs ? ", frame costs" : ""));
+      Rng rng(++seed);
+      ProblemSpec spec;
+      spec.N = N;
+      spec.T = 0.04 * N;
+      spec.frame = pandaHand();
+      spec.frame_costs = frame_costs;
+      const auto problem = makeProblem(panda(), spec, rng);
+      kido::SolverOptions options;
+      options.exact_hessian = true;
+      Solver solver(problem, options);
+      kido::Solution guess = randomSolution(*panda(), N, rng);
+      for (auto& beta : guess.beta) beta *= 0.05;  // keeps β^T ∇²ID from making Q_ww indefinite
+      solver.setInitialGuess(guess);
+      solver.evaluate();
+      ASSERT_TRUE(solver.computeDirection()) << solver.reason();
+      expectDirectionsNear(solver.direction(), kido::solveDenseNewtonSystem(solver), kDirectionTol);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 6);
+}
+
 // The direction must also be independent of the iterate's multipliers' current values (the Gauss-Newton
 // KKT system is linear in them, and the direction returns the new multipliers): the dense reference and
 // the Riccati recursion are rebuilt from a random iterate, then the multipliers are changed.

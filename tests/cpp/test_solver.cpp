@@ -127,39 +127,78 @@ TEST(Solver, OneAndTwoThreadsGiveIdenticalIterates) {
 
 // --- (c) full Newton steps from the paper's Fig. 2 random initial states ------------------------------
 
-TEST(Solver, FullNewtonStepsFromRandomInitialStates) {
-  const auto robot = panda();
-  const int n = robot->nv();
-  Rng rng(20210530);
-  int failures = 0, non_monotone = 0;
-  std::printf("[full Newton] trial  iterations  final KKT   KKT history\n");
-  for (int trial = 0; trial < 20; ++trial) {
-    SCOPED_TRACE("trial " + std::to_string(trial));
-    const Vector q0 =
-        uniform(rng, n, -1, 1).cwiseMax(robot->lowerPositionLimit()).cwiseMin(robot->upperPositionLimit());
-    const Vector v0 = uniform(rng, n, -10, 10);
-    auto problem = makeArmReachingProblem(q0, v0);
-    SolverOptions options;
-    options.line_search = false;
-    options.kkt_tolerance = 1e-8;
-    options.max_iterations = 50;
-    Solver solver(problem, options);  // trajectory initialised at (q̄, v̄), multipliers 0
-    const SolverResult result = solver.solve();
-    std::printf("[full Newton] %5d  %10d  %9.2e  ", trial, result.iterations, result.kkt_error);
-    for (const auto& h : result.history) std::printf(" %.1e", h.kkt_error);
-    std::printf("\n");
-    EXPECT_TRUE(result.converged()) << result.reason;
-    EXPECT_LE(result.kkt_error, 1e-8);
-    failures += !result.converged();
-    for (std::size_t k = 1; k < result.history.size(); ++k) {
-      const bool decreased = result.history[k].kkt_error < result.history[k - 1].kkt_error;
-      EXPECT_TRUE(decreased) << "KKT error went from " << result.history[k - 1].kkt_error << " to "
-                             << result.history[k].kkt_error << " at iteration " << k;
-      non_monotone += !decreased;
+// The paper (Sec. IV-C, KUKA iiwa14): with full Newton steps and no regularisation, "IDRR reduced the KKT
+// error at each iteration in all cases". Here: the Panda arm (the same 7-DOF reaching problem), 20 trials,
+// q̄ uniform in [-1, 1] (clipped into the joint limits), v̄ uniform in [-10, 10], trajectory initialised at
+// (q̄, v̄), Gauss-Newton Hessian, max_iterations = 300 (the library default). Solved once, checked by two
+// tests.
+struct FullNewtonTrial {
+  SolverResult result;
+  std::vector<int> increases;  ///< iterations k with KKT_k >= KKT_{k-1}
+};
+
+const std::vector<FullNewtonTrial>& fullNewtonTrials() {
+  static const std::vector<FullNewtonTrial> trials = [] {
+    const auto robot = panda();
+    const int n = robot->nv();
+    Rng rng(20210530);
+    std::vector<FullNewtonTrial> out;
+    std::printf(
+        "[full Newton] trial  status          iterations  final KKT  KKT increases (iteration: ratio)\n");
+    for (int trial = 0; trial < 20; ++trial) {
+      const Vector q0 =
+          uniform(rng, n, -1, 1).cwiseMax(robot->lowerPositionLimit()).cwiseMin(robot->upperPositionLimit());
+      const Vector v0 = uniform(rng, n, -10, 10);
+      auto problem = makeArmReachingProblem(q0, v0);
+      SolverOptions options;
+      options.line_search = false;
+      options.kkt_tolerance = 1e-8;
+      options.max_iterations = 300;
+      Solver solver(problem, options);  // trajectory initialised at (q̄, v̄), multipliers 0
+      FullNewtonTrial t{solver.solve(), {}};
+      const auto& h = t.result.history;
+      std::printf("[full Newton] %5d  %-15s %10d  %9.2e ", trial, kido::toString(t.result.status),
+                  t.result.iterations, t.result.kkt_error);
+      for (std::size_t k = 1; k < h.size(); ++k) {
+        if (h[k].kkt_error < h[k - 1].kkt_error) continue;
+        t.increases.push_back(static_cast<int>(k));
+        std::printf(" %zu: %.2f", k, h[k].kkt_error / h[k - 1].kkt_error);
+      }
+      std::printf("\n");
+      out.push_back(std::move(t));
     }
+    return out;
+  }();
+  return trials;
+}
+
+TEST(Solver, FullNewtonStepsFromRandomInitialStatesConverge) {
+  int converged = 0, max_iterations = 0;
+  for (std::size_t trial = 0; trial < fullNewtonTrials().size(); ++trial) {
+    const SolverResult& r = fullNewtonTrials()[trial].result;
+    EXPECT_TRUE(r.converged()) << "trial " << trial << ": " << r.reason;
+    EXPECT_LE(r.kkt_error, 1e-8) << "trial " << trial;
+    converged += r.converged();
+    max_iterations = std::max(max_iterations, r.iterations);
   }
-  std::printf("[full Newton] %d of 20 trials failed to converge, %d non-decreasing iterations\n", failures,
-              non_monotone);
+  std::printf("[full Newton] %d of 20 trials converged to KKT <= 1e-8, at most %d iterations\n", converged,
+              max_iterations);
+}
+
+// The paper's claim, asserted as stated. It does NOT hold for the Panda with the Gauss-Newton Hessian: in
+// some trials the KKT error increases at some iterations (the printed table lists them). Kept failing on
+// purpose, not weakened: see the test report.
+TEST(Solver, FullNewtonStepsDecreaseTheKKTErrorAtEveryIteration) {
+  int increases = 0, trials_with_increase = 0;
+  for (std::size_t trial = 0; trial < fullNewtonTrials().size(); ++trial) {
+    const auto& t = fullNewtonTrials()[trial];
+    for (int k : t.increases)
+      ADD_FAILURE() << "trial " << trial << ": KKT error went from " << t.result.history[k - 1].kkt_error
+                    << " to " << t.result.history[k].kkt_error << " at iteration " << k;
+    increases += static_cast<int>(t.increases.size());
+    trials_with_increase += !t.increases.empty();
+  }
+  std::printf("[full Newton] %d KKT increases in %d of 20 trials\n", increases, trials_with_increase);
 }
 
 // --- (d) warm start and initial guesses --------------------------------------------------------------
@@ -207,6 +246,42 @@ TEST(Solver, InitialGuessIsValidated) {
   // A rejected guess leaves the iterate untouched.
   for (int i = 0; i <= 5; ++i) EXPECT_EQ(solver.solution().q[i], before.q[i]);
   EXPECT_NO_THROW(solver.setInitialGuess(good));
+}
+
+// Costs added and initial states changed after the solver was built are picked up by the next solve().
+TEST(Solver, ProblemChangesAfterConstructionAreUsed) {
+  const auto robot = panda();
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity(), 20);
+  SolverOptions options;
+  options.kkt_tolerance = 1e-10;
+  Solver solver(problem, options);
+  ASSERT_TRUE(solver.solve().converged());
+  const double cost_before = solver.cost();
+
+  kido::RobotData data = robot->createData();
+  robot->framesForwardKinematics(data, Vector::Constant(7, 0.3).cwiseMin(robot->upperPositionLimit()));
+  problem->addRunningCost(
+      std::make_shared<kido::FramePositionCost>(*robot, pandaHand(), Vector::Constant(3, 50.0),
+                                                data.pin.oMf[robot->frameId(pandaHand())].translation()));
+  problem->setInitialState(Vector::Constant(7, -0.2).cwiseMax(robot->lowerPositionLimit()),
+                           Vector::Constant(7, 1.0));
+  const SolverResult warm = solver.solve();
+  ASSERT_TRUE(warm.converged()) << warm.reason;
+  EXPECT_GT(warm.iterations, 0);
+  EXPECT_NE(solver.cost(), cost_before);
+
+  Solver fresh(problem, options);
+  const SolverResult cold = fresh.solve();
+  ASSERT_TRUE(cold.converged()) << cold.reason;
+  EXPECT_NEAR(solver.cost(), fresh.cost(), 1e-9 * fresh.cost());
+  for (int i = 0; i <= problem->numStages(); ++i) {
+    EXPECT_MATRIX_NEAR(solver.solution().q[i], fresh.solution().q[i], 1e-8);
+    EXPECT_MATRIX_NEAR(solver.solution().v[i], fresh.solution().v[i], 1e-8);
+    if (i < problem->numStages()) {
+      EXPECT_MATRIX_NEAR(solver.solution().u[i], fresh.solution().u[i], 1e-7);
+    }
+  }
+  EXPECT_MATRIX_NEAR(solver.solution().q[0], problem->initialConfiguration(), 1e-12);
 }
 
 // --- (e) input validation ----------------------------------------------------------------------------
