@@ -14,8 +14,8 @@ cmake -S tests/cpp -B build/tests-cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAK
 cmake --build build/tests-cpp -j2
 (cd build/tests-cpp && ctest --output-on-failure)
 
-if [ -f bench/run.sh ]; then
-  KIDO_CMAKE_PREFIX="$prefix" bash bench/run.sh --quick
-fi
+# The benchmark in quick mode: checks that kido and crocoddyl solve the same problem correctly (not speed).
+kido_prefix=$(.venv/bin/python -c "import kido, os; print(os.path.dirname(kido.__file__))")
+KIDO_CMAKE_PREFIX="$kido_prefix" bash bench/run.sh --quick
 
 .venv/bin/python -m pytest tests/python -q
