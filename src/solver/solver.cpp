@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -70,6 +71,7 @@ Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
   w_.assign(N, Vector::Zero(n));
   costate_.assign(N + 1, Vector::Zero(2 * n));
   scratch_ = Vector::Zero(n);
+  reason_.reserve(160);  // every reason fits: setting it never allocates
   rebuildIfProblemChanged();
   initializeFromInitialState();
 }
@@ -140,10 +142,14 @@ double Solver::evaluate() {
 bool Solver::computeDirection() {
   const int failed_stage = riccati_.backward();
   if (failed_stage >= 0) {
-    std::ostringstream msg;
-    msg << "Riccati recursion: Q_ww is not positive definite at stage " << failed_stage
-        << " (add a positive torque or acceleration cost)";
-    reason_ = msg.str();
+    // snprintf into reason_'s reserved capacity: with the exact Hessian this failure is a normal event
+    // (Gauss-Newton fallback) and must not allocate.
+    char msg[160];
+    std::snprintf(msg, sizeof msg,
+                  "Riccati recursion: Q_ww is not positive definite at stage %d (add a positive torque or "
+                  "acceleration cost)",
+                  failed_stage);
+    reason_.assign(msg);
     return false;
   }
   const int n = problem_->robot().nv(), N = problem_->numStages();

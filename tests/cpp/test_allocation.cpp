@@ -173,14 +173,19 @@ std::shared_ptr<kido::Problem> fullProblem(Rng& rng, int N) {
 }
 
 TEST(Allocation, EvaluateAndComputeDirectionAllocateNothing) {
-  for (int threads : {1, 2}) {
-    SCOPED_TRACE("threads = " + std::to_string(threads));
+  for (int variant = 0; variant < 4; ++variant) {
+    const int threads = 1 + variant % 2;
+    const bool exact_hessian = variant >= 2;
+    SCOPED_TRACE("threads = " + std::to_string(threads) + (exact_hessian ? ", exact Hessian" : ""));
     Rng rng(5);
     const auto problem = fullProblem(rng, 20);
     SolverOptions options;
     options.threads = threads;
+    options.exact_hessian = exact_hessian;
     Solver solver(problem, options);
-    solver.setInitialGuess(randomSolution(*panda(), 20, rng));
+    kido::Solution guess = randomSolution(*panda(), 20, rng);
+    for (auto& beta : guess.beta) beta *= 0.05;  // Q_ww positive definite with the exact Hessian too
+    solver.setInitialGuess(guess);
     bool ok = false;
     double kkt = 0;
     if (threads == 1) {
@@ -220,19 +225,23 @@ void expectOnlyResultAllocations(const Allocations& a, const SolverResult& r, co
 }
 
 TEST(Allocation, SolveAllocatesOnlyItsResult) {
-  for (bool line_search : {true, false}) {
-    for (int threads : {1, 2}) {
+  for (int variant = 0; variant < 6; ++variant) {
+    const bool line_search = variant % 2 == 0;
+    const int threads = 1 + (variant / 2) % 2;
+    const bool exact_hessian = variant >= 4;
+    {
       SCOPED_TRACE(std::string(line_search ? "line search" : "full steps") +
-                   ", threads = " + std::to_string(threads));
+                   ", threads = " + std::to_string(threads) + (exact_hessian ? ", exact Hessian" : ""));
       Rng rng(6);
       const auto problem = fullProblem(rng, 20);
       SolverOptions options;
       options.line_search = line_search;
       options.threads = threads;
+      options.exact_hessian = exact_hessian;
       options.max_iterations = 100;
       options.kkt_tolerance = 1e-6;
       Solver solver(problem, options);
-      // Warm-up on another iterate (OpenMP team; the solver's own reason string reaches its final capacity).
+      // Warm-up on another iterate (libgomp builds its thread team on the first parallel region).
       solver.solve();
       solver.initializeFromInitialState();
       SolverResult cold;
@@ -248,6 +257,35 @@ TEST(Allocation, SolveAllocatesOnlyItsResult) {
       expectOnlyResultAllocations(b, warm, options);
     }
   }
+}
+
+// With the exact Hessian, an iteration whose Q_ww is indefinite falls back to the Gauss-Newton direction
+// (SolverOptions::exact_hessian). That fallback is part of a normal solve and must not allocate either.
+TEST(Allocation, ExactHessianFallbackAllocatesNothing) {
+  Rng rng(8);
+  const auto problem = fullProblem(rng, 20);
+  SolverOptions options;
+  options.exact_hessian = true;
+  options.max_iterations = 1;
+  Solver solver(problem, options);
+  kido::Solution guess = randomSolution(*panda(), 20, rng);
+  for (auto& beta : guess.beta) beta *= 50.0;  // β^T ∇²ID dominates: Q_ww indefinite
+  solver.setInitialGuess(guess);
+  solver.evaluate();
+  ASSERT_FALSE(solver.computeDirection()) << "the test needs an iterate where the exact Hessian fails";
+  solver.solve();  // the same fallback once outside the counting window
+  solver.setInitialGuess(guess);
+  bool ok = true;
+  const Allocations failing = countAllocations([&] {
+    solver.evaluate();
+    ok = solver.computeDirection();
+  });
+  EXPECT_FALSE(ok);
+  EXPECT_EQ(failing.count, 0) << failing << " (failure reason: '" << solver.reason() << "')";
+  SolverResult result;
+  const Allocations a = countAllocations([&] { result = solver.solve(); });
+  EXPECT_EQ(result.iterations, 1) << result.reason;  // the Gauss-Newton fallback took the step
+  expectOnlyResultAllocations(a, result, options);
 }
 
 // A receding-horizon loop: each control period sets the measured state and runs one Newton iteration.
