@@ -6,12 +6,14 @@
 #   bash bench/run.sh --quick         # seconds; exits non-zero if a correctness check fails
 #   KIDO_CMAKE_PREFIX=.venv/lib/python3.11/site-packages/kido bash bench/run.sh --quick
 # Environment: KIDO_VENV (default <repo>/.venv), KIDO_CMAKE_PREFIX (installed kido prefix, skips the core
-# build), KIDO_BENCH_JOBS (build parallelism, default 2). Build output goes to stderr, the table to stdout.
+# build), KIDO_BENCH_BUILD_DIR (default <repo>/build/bench; the default JSON path is inside it),
+# KIDO_BENCH_JOBS (build parallelism, default 2). Build output goes to stderr, the table to stdout.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${KIDO_VENV:-$ROOT/.venv}"
 JOBS="${KIDO_BENCH_JOBS:-2}"
+BUILD="${KIDO_BENCH_BUILD_DIR:-$ROOT/build/bench}"
 
 if [[ -x "$VENV/bin/cmeel" ]]; then
   CMEEL_PREFIX="$("$VENV/bin/cmeel" cmake 2>/dev/null | tail -n 1)"
@@ -47,12 +49,12 @@ if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCH
   fi
 
   BENCH_GEN=("${GENERATOR[@]}")
-  if [[ -f "$ROOT/build/bench/CMakeCache.txt" ]]; then BENCH_GEN=(); fi
+  if [[ -f "$BUILD/CMakeCache.txt" ]]; then BENCH_GEN=(); fi
   # -Ukido_DIR: re-locate kido on every run, so switching KIDO_CMAKE_PREFIX takes effect.
-  cmake -S "$ROOT/bench" -B "$ROOT/build/bench" "${BENCH_GEN[@]}" "${LAUNCHER[@]}" -Ukido_DIR \
+  cmake -S "$ROOT/bench" -B "$BUILD" "${BENCH_GEN[@]}" "${LAUNCHER[@]}" -Ukido_DIR \
     -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$KIDO_PREFIX;$CMEEL_PREFIX"
-  cmake --build "$ROOT/build/bench" -j "$JOBS"
+  cmake --build "$BUILD" -j "$JOBS"
 } >&2
 
 export KIDO_BENCH_SOURCE
-exec "$ROOT/build/bench/bench_arm" "$@"
+exec "$BUILD/bench_arm" "$@"

@@ -3,7 +3,8 @@
 // dynamics floor N·(t_RNEA + t_dRNEA), and correctness checks. Human-readable table on stdout, JSON file.
 //
 // Usage: bench_arm [--quick] [--json PATH | PATH] [--urdf PATH] [--repeats R] [--states S] [--seed K]
-//                  [--max-iterations M] [--v-scale V] [--profile SOLVER [--profile-N N] [--profile-solves K]]
+//                  [--max-iterations M] [--v-scale V] [--horizons 50,100] [--threads 1,2]
+//                  [--profile SOLVER [--profile-N N] [--profile-solves K]]
 #include <cmath>
 #include <crocoddyl/config.hpp>
 #include <cstdio>
@@ -55,13 +56,24 @@ struct Args {
   std::string profile;    ///< kido | kido-noLS | fddp | ddp: only loop that solver's solves (for profilers)
   int profile_N = 50;
   int profile_solves = 200;
+  std::vector<int> horizons = {50, 100};
+  std::vector<int> threads = {1, 2};
 };
+
+std::vector<int> parseIntList(const std::string& text) {
+  std::vector<int> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(std::stoi(item));
+  return out;
+}
 
 [[noreturn]] void usage(const char* prog, int code) {
   std::cerr
       << "usage: " << prog
       << " [--quick] [--json PATH | PATH] [--urdf PATH] [--repeats R] [--states S] [--seed K]"
          " [--max-iterations M] [--v-scale V]\n"
+         "          [--horizons 50,100] [--threads 1,2]\n"
          "          [--profile kido|kido-noLS|fddp|ddp [--profile-N N] [--profile-solves K]]\n"
          "  --quick    1 repeat, few samples (for tests); exit status 1 if a correctness check fails\n"
          "  --v-scale  initial velocities uniform in [-V, V] (default 10, as in the paper)\n"
@@ -102,6 +114,10 @@ Args parseArgs(int argc, char** argv) {
       a.profile_N = std::stoi(value());
     } else if (s == "--profile-solves") {
       a.profile_solves = std::stoi(value());
+    } else if (s == "--horizons") {
+      a.horizons = parseIntList(value());
+    } else if (s == "--threads") {
+      a.threads = parseIntList(value());
     } else if (s == "-h" || s == "--help") {
       usage(argv[0], 0);
     } else if (!s.empty() && s[0] != '-') {
@@ -112,8 +128,13 @@ Args parseArgs(int argc, char** argv) {
     }
   }
   if (a.quick && !repeats_given) a.repeats = 1;
-  if (a.repeats < 1 || a.states < 1 || a.max_iterations < 1 || a.profile_N < 1 || a.profile_solves < 1)
+  if (a.repeats < 1 || a.states < 1 || a.max_iterations < 1 || a.profile_N < 1 || a.profile_solves < 1 ||
+      a.horizons.empty() || a.threads.empty())
     usage(argv[0], 2);
+  for (int x : a.horizons)
+    if (x < 1) usage(argv[0], 2);
+  for (int x : a.threads)
+    if (x < 1) usage(argv[0], 2);
   if (!a.profile.empty() && a.profile != "kido" && a.profile != "kido-noLS" && a.profile != "fddp" &&
       a.profile != "ddp")
     usage(argv[0], 2);
@@ -261,8 +282,8 @@ std::string fmtSummary(const Summary& s, int precision) {
 int main(int argc, char** argv) {
   const Args args = parseArgs(argc, argv);
   const double T = 1.0;
-  const std::vector<int> horizons = {50, 100};
-  const std::vector<int> thread_counts = {1, 2};
+  const std::vector<int> horizons = args.horizons;
+  const std::vector<int> thread_counts = args.threads;
   const int primitive_samples = args.quick ? 20 : 300;
   const int floor_samples = args.quick ? 20 : 200, floor_batch = args.quick ? 50 : 200;
 
