@@ -2,14 +2,20 @@
 
 #include <cmath>
 
+#include "../internal/fixed_size.hpp"
+
 namespace kido {
 
 namespace {
 
-// Cholesky factorisation and solves for the n x n Q_ww. Plain loops: at n <= ~40 they beat Eigen's
-// blocked LLT and triangular solves, whose set-up dominates at these sizes (profiled with callgrind).
-bool choleskyInPlace(Eigen::MatrixXd& A) {
-  const Eigen::Index n = A.rows();
+using internal::ConstMapMatrix;
+using internal::MapMatrix;
+using internal::times;
+
+// Cholesky factorisation of Q_ww in place (lower triangle). Plain loops: with a compile-time size they are
+// fully unrolled, and at run-time sizes <= ~40 they beat Eigen's blocked LLT, whose set-up dominates.
+template <typename M>
+bool choleskyInPlace(M& A, Eigen::Index n) {
   for (Eigen::Index j = 0; j < n; ++j) {
     double d = A(j, j);
     for (Eigen::Index k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
@@ -26,9 +32,8 @@ bool choleskyInPlace(Eigen::MatrixXd& A) {
 }
 
 /// Solves L X = B in place, L in the lower triangle of `factor`.
-template <typename Rhs>
-void forwardSubstitution(const Eigen::MatrixXd& factor, Rhs& B) {
-  const Eigen::Index n = factor.rows();
+template <typename L, typename Rhs>
+void forwardSubstitution(const L& factor, Rhs& B, Eigen::Index n) {
   for (Eigen::Index c = 0; c < B.cols(); ++c)
     for (Eigen::Index i = 0; i < n; ++i) {
       double s = B(i, c);
@@ -37,17 +42,66 @@ void forwardSubstitution(const Eigen::MatrixXd& factor, Rhs& B) {
     }
 }
 
-/// Solves L^T X = B in place.
-template <typename Rhs>
-void backSubstitution(const Eigen::MatrixXd& factor, Rhs& B) {
-  const Eigen::Index n = factor.rows();
-  for (Eigen::Index c = 0; c < B.cols(); ++c)
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
-      double s = B(i, c);
-      for (Eigen::Index k = i + 1; k < n; ++k) s -= factor(k, i) * B(k, c);
-      B(i, c) = s / factor(i, i);
-    }
+/// One backward step; NV is nv at compile time or Eigen::Dynamic. Returns false if Q_ww is not positive
+/// definite.
+template <int NV>
+bool backwardStepImpl(int nv, double dt, const LQStage& s, const RiccatiFactor& next, RiccatiFactor& f) {
+  const int n = NV == Eigen::Dynamic ? nv : NV;  // a compile-time constant where it can be: loops unroll
+  constexpr int NX = times(2, NV), NZ = times(3, NV);
+  const ConstMapMatrix<NX, NX> Pn(next.P.data(), 2 * n, 2 * n);
+  const ConstMapMatrix<NX, 1> pn(next.p.data(), 2 * n);
+  const ConstMapMatrix<NZ, NZ> H(s.H.data(), 3 * n, 3 * n);
+  const ConstMapMatrix<NZ, 1> h(s.h.data(), 3 * n);
+  const ConstMapMatrix<NX, 1> b(s.b.data(), 2 * n);
+  MapMatrix<NX, NX> P(f.P.data(), 2 * n, 2 * n), Qxx(f.Qxx.data(), 2 * n, 2 * n);
+  MapMatrix<NX, 1> p(f.p.data(), 2 * n), qx(f.qx.data(), 2 * n), c(f.c.data(), 2 * n);
+  MapMatrix<NX, NV> Qxw(f.Qxw.data(), 2 * n, n);
+  MapMatrix<NV, NX> K(f.K.data(), n, 2 * n), Z(f.Z.data(), n, 2 * n);
+  MapMatrix<NV, NV> Qww(f.Qww.data(), n, n), Linv(f.Linv.data(), n, n);
+  MapMatrix<NV, 1> k(f.k.data(), n), qw(f.qw.data(), n), z(f.z.data(), n);
+  auto block = [n](auto& M, int r, int col) { return M.template block<NV, NV>(r * n, col * n, n, n); };
+  const auto Pqq = block(Pn, 0, 0), Pqv = block(Pn, 0, 1), Pvq = block(Pn, 1, 0), Pvv = block(Pn, 1, 1);
+
+  // c = P b + p: the affine part of the next value function seen through the dynamics.
+  c.noalias() = Pn * b;
+  c += pn;
+  const auto cq = c.template segment<NV>(0, n), cv = c.template segment<NV>(n, n);
+
+  // Q_xx = H_xx + A^T P A, with A^T P A written in blocks (no products with A).
+  Qxx = H.template block<NX, NX>(0, 0, 2 * n, 2 * n);
+  block(Qxx, 0, 0) += Pqq;
+  block(Qxx, 0, 1) += dt * Pqq + Pqv;
+  block(Qxx, 1, 0) += dt * Pqq + Pvq;
+  block(Qxx, 1, 1) += (dt * dt) * Pqq + dt * (Pqv + Pvq) + Pvv;
+  // Q_xw = H_xw + A^T P B = H_xw + [Δτ P_qv; Δτ² P_qv + Δτ P_vv].
+  Qxw = H.template block<NX, NV>(0, 2 * n, 2 * n, n);
+  block(Qxw, 0, 0) += dt * Pqv;
+  block(Qxw, 1, 0) += (dt * dt) * Pqv + dt * Pvv;
+  // Q_ww = H_ww + B^T P B = H_ww + Δτ² P_vv.
+  Qww = block(H, 2, 2) + (dt * dt) * Pvv;
+  // q_x = h_x + A^T c, q_w = h_w + B^T c.
+  qx = h.template segment<NX>(0, 2 * n);
+  qx.template segment<NV>(0, n) += cq;
+  qx.template segment<NV>(n, n) += dt * cq + cv;
+  qw = h.template segment<NV>(2 * n, n) + dt * cv;
+
+  // With Q_ww = L L^T and Z = L^{-1} Q_wx, z = L^{-1} q_w: P = Q_xx - Z^T Z (a symmetric rank-n update,
+  // half the work of Q_xx + Q_xw K), p = q_x - Z^T z, K = -L^{-T} Z, k = -L^{-T} z.
+  if (!choleskyInPlace(Qww, n)) return false;
+  // L^{-1} explicitly: then every solve is a fixed-size matrix product (vectorised), not a substitution.
+  Linv.setIdentity();
+  forwardSubstitution(Qww, Linv, n);
+  Z.noalias() = Linv * Qxw.transpose();
+  z.noalias() = Linv * qw;
+  P = Qxx;
+  P.noalias() -= Z.transpose() * Z;
+  p = qx;
+  p.noalias() -= Z.transpose() * z;
+  K.noalias() = -(Linv.transpose() * Z);
+  k.noalias() = -(Linv.transpose() * z);
+  return true;
 }
+
 }  // namespace
 
 LQStage::LQStage(int n)
@@ -66,6 +120,7 @@ RiccatiFactor::RiccatiFactor(int n)
       qw(Eigen::VectorXd::Zero(n)),
       c(Eigen::VectorXd::Zero(2 * n)),
       Qww(Eigen::MatrixXd::Zero(n, n)),
+      Linv(Eigen::MatrixXd::Zero(n, n)),
       Z(Eigen::MatrixXd::Zero(n, 2 * n)),
       z(Eigen::VectorXd::Zero(n)) {}
 
@@ -89,55 +144,8 @@ int RiccatiRecursion::backward() {
 }
 
 void RiccatiRecursion::backwardStep(const LQStage& s, const RiccatiFactor& next, RiccatiFactor& f) const {
-  const int n = n_;
-  const double dt = dt_;
-  const auto Pqq = next.P.topLeftCorner(n, n);
-  const auto Pqv = next.P.topRightCorner(n, n);
-  const auto Pvq = next.P.bottomLeftCorner(n, n);
-  const auto Pvv = next.P.bottomRightCorner(n, n);
-
-  // c = P b + p: the affine part of the next value function seen through the dynamics.
-  f.c.noalias() = next.P * s.b;
-  f.c += next.p;
-  const auto cq = f.c.head(n);
-  const auto cv = f.c.tail(n);
-
-  // Q_xx = H_xx + A^T P A, with A^T P A written in blocks (no products with A).
-  f.Qxx = s.H.topLeftCorner(2 * n, 2 * n);
-  f.Qxx.topLeftCorner(n, n) += Pqq;
-  f.Qxx.topRightCorner(n, n) += dt * Pqq + Pqv;
-  f.Qxx.bottomLeftCorner(n, n) += dt * Pqq + Pvq;
-  f.Qxx.bottomRightCorner(n, n) += (dt * dt) * Pqq + dt * (Pqv + Pvq) + Pvv;
-  // Q_xw = H_xw + A^T P B = H_xw + [Δτ P_qv; Δτ² P_qv + Δτ P_vv].
-  f.Qxw = s.H.topRightCorner(2 * n, n);
-  f.Qxw.topRows(n) += dt * Pqv;
-  f.Qxw.bottomRows(n) += (dt * dt) * Pqv + dt * Pvv;
-  // Q_ww = H_ww + B^T P B = H_ww + Δτ² P_vv.
-  f.Qww = s.H.bottomRightCorner(n, n);
-  f.Qww += (dt * dt) * Pvv;
-  // q_x = h_x + A^T c, q_w = h_w + B^T c.
-  f.qx = s.h.head(2 * n);
-  f.qx.head(n) += cq;
-  f.qx.tail(n) += dt * cq + cv;
-  f.qw = s.h.tail(n);
-  f.qw += dt * cv;
-
-  // With Q_ww = L L^T and Z = L^{-1} Q_wx, z = L^{-1} q_w: P = Q_xx - Z^T Z (a symmetric rank-n update,
-  // half the work of Q_xx + Q_xw K), p = q_x - Z^T z, K = -L^{-T} Z, k = -L^{-T} z.
-  f.Qww_positive_definite = choleskyInPlace(f.Qww);
-  if (!f.Qww_positive_definite) return;
-  f.Z = f.Qxw.transpose();
-  forwardSubstitution(f.Qww, f.Z);
-  f.z = f.qw;
-  forwardSubstitution(f.Qww, f.z);
-  for (int j = 0; j < 2 * n; ++j)
-    for (int i = j; i < 2 * n; ++i) f.P(i, j) = f.P(j, i) = f.Qxx(i, j) - f.Z.col(i).dot(f.Z.col(j));
-  f.p = f.qx;
-  f.p.noalias() -= f.Z.transpose() * f.z;
-  f.K = -f.Z;
-  backSubstitution(f.Qww, f.K);
-  f.k = -f.z;
-  backSubstitution(f.Qww, f.k);
+  f.Qww_positive_definite = internal::dispatchNv(
+      n_, [&](auto nv) { return backwardStepImpl<decltype(nv)::value>(n_, dt_, s, next, f); });
 }
 
 void RiccatiRecursion::forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x,

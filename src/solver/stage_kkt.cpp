@@ -1,5 +1,7 @@
 #include "kido/solver/stage_kkt.hpp"
 
+#include "../internal/fixed_size.hpp"
+
 namespace kido {
 
 namespace {
@@ -43,6 +45,62 @@ double evaluateCosts(const std::vector<CostPtr>& terms, const Robot& robot, cons
   return scale * cost;
 }
 
+/// (9)–(11) and the condensing (21)–(22) of stage i, on fixed-size views when nv allows.
+template <int NV>
+void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, StageKKTData& data,
+                                   LQStage& lq) {
+  const int n = NV == Eigen::Dynamic ? nv : NV;  // a compile-time constant where it can be
+  using internal::ConstMapBlock;
+  using internal::ConstMapMatrix;
+  using internal::MapMatrix;
+  constexpr int NZ = internal::times(3, NV);
+  const int ld = 4 * n;  // leading dimension of the stage Hessian over (q, v, a, u)
+  const ConstMapMatrix<NV, NZ> D(data.dID.data(), n, 3 * n);
+  const ConstMapMatrix<NV, 1> beta(s.beta[i].data(), n), lambda(s.lambda[i].data(), n),
+      lambda_next(s.lambda[i + 1].data(), n), gamma(s.gamma[i].data(), n),
+      gamma_next(s.gamma[i + 1].data(), n), e(data.id_residual.data(), n), gq(data.g.data(), n),
+      gv(data.g.data() + n, n), ga(data.g.data() + 2 * n, n), gu(data.g.data() + 3 * n, n);
+  const ConstMapBlock<NZ, NZ> Hyy(data.H.data(), 3 * n, 3 * n, Eigen::OuterStride<>(ld));
+  const ConstMapBlock<NV, NV> Huu(data.H.data() + 3 * n * ld + 3 * n, n, n, Eigen::OuterStride<>(ld));
+  MapMatrix<NV, 1> Lq(data.Lq.data(), n), Lv(data.Lv.data(), n), La(data.La.data(), n), Lu(data.Lu.data(), n),
+      gu_plus_Huu_e(data.gu_plus_Huu_e.data(), n);
+  MapMatrix<NV, NZ> HuuD(data.HuuD.data(), n, 3 * n);
+  MapMatrix<NZ, NZ> Q(lq.H.data(), 3 * n, 3 * n);
+  MapMatrix<NZ, 1> h(lq.h.data(), 3 * n);
+  auto cols = [n](const auto& M, int k) { return M.template middleCols<NV>(k * n, n); };
+
+  // (9)–(11) with δ's Jacobians ±I (Euclidean tangent). β enters through ID_z^T β Δτ.
+  Lq.noalias() = dt * (cols(D, 0).transpose() * beta);
+  Lq += gq + lambda_next - lambda;
+  Lv.noalias() = dt * (cols(D, 1).transpose() * beta);
+  Lv += gv + dt * lambda_next + gamma_next - gamma;
+  La.noalias() = dt * (cols(D, 2).transpose() * beta);
+  La += ga + dt * gamma_next;
+  Lu = gu - dt * beta;
+
+  // Condensing (21)–(22). Each cost depends on one variable and ID does not depend on u, so L_zu = 0 for
+  // z in (q, v, a): only ID_ỹ^T L_uu ID_ỹ and ID_ỹ^T (L_u + L_uu (ID - u)) remain. Solving for the new
+  // multipliers (not increments) drops the multiplier terms: β cancels between L_z and ID_z^T L_u, and
+  // λ, γ are unknowns. ID_ỹ^T L_uu ID_ỹ is symmetric: the upper blocks are formed, then mirrored.
+  HuuD.noalias() = Huu * D;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r <= c; ++r)
+      Q.template block<NV, NV>(r * n, c * n, n, n).noalias() = cols(D, r).transpose() * cols(HuuD, c);
+  for (int c = 0; c < 3; ++c)
+    for (int r = c + 1; r < 3; ++r)
+      Q.template block<NV, NV>(r * n, c * n, n, n) = Q.template block<NV, NV>(c * n, r * n, n, n).transpose();
+  Q += Hyy;
+  gu_plus_Huu_e = gu;
+  gu_plus_Huu_e.noalias() += Huu * e;
+  h = data.g.head(3 * n);
+  h.noalias() += D.transpose() * gu_plus_Huu_e;
+}
+
+void stationarityAndCondensing(int n, double dt, const Solution& s, int i, StageKKTData& data, LQStage& lq) {
+  internal::dispatchNv(
+      n, [&](auto nv) { stationarityAndCondensingImpl<decltype(nv)::value>(n, dt, s, i, data, lq); });
+}
+
 }  // namespace
 
 void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
@@ -71,36 +129,7 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
   rq += dt * v;
   rv = v - s.v[i + 1] + dt * a;
 
-  // (9)–(11) with δ's Jacobians ±I (Euclidean tangent). β enters through ID_z^T β Δτ.
-  const auto gq = data.g.segment(0, n), gv = data.g.segment(n, n), ga = data.g.segment(2 * n, n),
-             gu = data.g.segment(3 * n, n);
-  data.Lq.noalias() = dt * (data.dID.leftCols(n).transpose() * s.beta[i]);
-  data.Lq += gq + s.lambda[i + 1] - s.lambda[i];
-  data.Lv.noalias() = dt * (data.dID.middleCols(n, n).transpose() * s.beta[i]);
-  data.Lv += gv + dt * s.lambda[i + 1] + s.gamma[i + 1] - s.gamma[i];
-  data.La.noalias() = dt * (data.dID.rightCols(n).transpose() * s.beta[i]);
-  data.La += ga + dt * s.gamma[i + 1];
-  data.Lu = gu - dt * s.beta[i];
-
-  // Condensing (21)–(22). Each cost depends on one variable and ID does not depend on u, so L_zu = 0 for
-  // z in (q, v, a) and only
-  // ID_ỹ^T L_uu ID_ỹ and ID_ỹ^T (L_u + L_uu (ID - u)) remain. Solving for the new multipliers (not
-  // increments) drops the multiplier terms: β cancels between L_z and ID_z^T L_u, λ and γ are unknowns.
-  const auto Huu = data.H.bottomRightCorner(n, n);
-  data.HuuD.noalias() = Huu.lazyProduct(data.dID);
-  // ID_ỹ^T L_uu ID_ỹ is symmetric: form the upper blocks only, with coefficient-based products (faster
-  // than Eigen's blocked GEMM at these sizes), then mirror.
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r <= c; ++r)
-      lq.H.block(r * n, c * n, n, n).noalias() =
-          data.dID.middleCols(r * n, n).transpose().lazyProduct(data.HuuD.middleCols(c * n, n));
-  for (int c = 0; c < 3; ++c)
-    for (int r = c + 1; r < 3; ++r) lq.H.block(r * n, c * n, n, n) = lq.H.block(c * n, r * n, n, n).transpose();
-  lq.H += data.H.topLeftCorner(3 * n, 3 * n);
-  data.gu_plus_Huu_e = gu;
-  data.gu_plus_Huu_e.noalias() += Huu * data.id_residual;
-  lq.h = data.g.head(3 * n);
-  lq.h.noalias() += data.dID.transpose() * data.gu_plus_Huu_e;
+  stationarityAndCondensing(n, dt, s, i, data, lq);
   lq.b = data.state_residual;
 
   data.primal_squared = data.state_residual.squaredNorm() + dt * dt * data.id_residual.squaredNorm();

@@ -28,10 +28,11 @@ struct RiccatiFactor {
   Eigen::VectorXd k;         ///< n
   Eigen::MatrixXd Qxx, Qxw;  ///< 2n x 2n, 2n x n
   Eigen::VectorXd qx, qw, c;
-  Eigen::MatrixXd Qww;   ///< Q_ww, then its Cholesky factor L in the lower triangle
+  Eigen::MatrixXd Qww;  ///< Q_ww, then its Cholesky factor L in the lower triangle
   bool Qww_positive_definite = false;
-  Eigen::MatrixXd Z;  ///< L^{-1} Q_wx, n x 2n
-  Eigen::VectorXd z;  ///< L^{-1} q_w
+  Eigen::MatrixXd Linv;  ///< L^{-1}
+  Eigen::MatrixXd Z;     ///< L^{-1} Q_wx, n x 2n
+  Eigen::VectorXd z;     ///< L^{-1} q_w
 };
 
 class RiccatiRecursion {

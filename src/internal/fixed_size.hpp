@@ -1,0 +1,40 @@
+#pragma once
+// Compile-time sizes for the per-stage linear algebra. The solver stores everything in dynamic Eigen
+// matrices; the hot kernels view that storage through Eigen::Map with nv fixed at compile time when nv is
+// one of a few common sizes (arms, dual arms), so Eigen unrolls and vectorises the small products instead
+// of paying its run-time-size overheads (callgrind: they dominated the condensing and the Riccati step).
+// Other sizes run the same code with Eigen::Dynamic. Not installed: an implementation detail of src/.
+
+#include <Eigen/Core>
+#include <type_traits>
+
+namespace kido::internal {
+
+constexpr int times(int k, int nv) { return nv == Eigen::Dynamic ? Eigen::Dynamic : k * nv; }
+
+template <int R, int C>
+using MapMatrix = Eigen::Map<Eigen::Matrix<double, R, C>>;
+template <int R, int C>
+using ConstMapMatrix = Eigen::Map<const Eigen::Matrix<double, R, C>>;
+/// A block of a column-major matrix with `stride` rows, e.g. one block of a stage Hessian.
+template <int R, int C>
+using ConstMapBlock = Eigen::Map<const Eigen::Matrix<double, R, C>, 0, Eigen::OuterStride<>>;
+
+/// Calls f(std::integral_constant<int, NV>{}) with NV = nv for the instantiated sizes, else Eigen::Dynamic.
+template <typename F>
+decltype(auto) dispatchNv(int nv, F&& f) {
+  switch (nv) {
+    case 6:
+      return f(std::integral_constant<int, 6>{});
+    case 7:
+      return f(std::integral_constant<int, 7>{});
+    case 12:
+      return f(std::integral_constant<int, 12>{});
+    case 14:
+      return f(std::integral_constant<int, 14>{});
+    default:
+      return f(std::integral_constant<int, Eigen::Dynamic>{});
+  }
+}
+
+}  // namespace kido::internal
