@@ -381,7 +381,10 @@ int main(int argc, char** argv) {
       dyn.rnea.median, dyn.rnea.q1, dyn.rnea.q3, dyn.rnea_derivatives.median, dyn.rnea_derivatives.q1,
       dyn.rnea_derivatives.q3, dyn.aba.median, dyn.aba.q1, dyn.aba.q3, dyn.aba_derivatives.median,
       dyn.aba_derivatives.q1, dyn.aba_derivatives.q3);
-  const double floor_per_stage_us = dyn.rnea.median + dyn.rnea_derivatives.median;
+  // The floor used for the ratios: RNEA and dRNEA sampled between solves (FloorSampler), so machine noise
+  // hits it like the solver timings; the dedicated measurement above is printed for reference.
+  bench::FloorSampler floor_sampler(robot->model(), args.seed + 4);
+  floor_sampler.sample(args.quick ? 5 : 20, 50);
   std::map<int, Summary> stage_pair_us;  // RNEA + dRNEA per stage with one Data per stage, per N
   for (int N : horizons)
     stage_pair_us[N] = bench::timeRneaPairPerStage(robot->model(), N, args.quick ? 20 : 400, args.seed + 3);
@@ -456,6 +459,9 @@ int main(int argc, char** argv) {
       const int warmup = args.quick ? 0 : 1;
       for (int repeat = -warmup; repeat < args.repeats; ++repeat) {
         const bool record = repeat >= 0;
+        // Single-threaded floor, sampled in the 1-thread configurations only (after a 2-thread solve the
+        // OpenMP worker still spins on the other CPU for a while).
+        if (record && threads == 1) floor_sampler.sample(args.quick ? 2 : 5, 50);
         for (int s = 0; s < S; ++s) {
           runKido(kido_ls, r_ls, repeat, s, record);
           runKido(kido_full, r_full, repeat, s, record);
@@ -551,6 +557,13 @@ int main(int argc, char** argv) {
       if (r.solver == solver && r.N == N && r.threads == threads) return r;
     throw std::logic_error("missing record " + solver);
   };
+  const Summary floor_rnea = floor_sampler.rnea(), floor_drnea = floor_sampler.rneaDerivatives();
+  const double floor_per_stage_us = floor_rnea.median + floor_drnea.median;
+  std::printf(
+      "Dynamics floor sampled between the solves (%zu samples of 50 calls each): RNEA %.3f us [%.3f-%.3f], "
+      "dRNEA %.3f us [%.3f-%.3f]\n",
+      floor_rnea.count, floor_rnea.median, floor_rnea.q1, floor_rnea.q3, floor_drnea.median, floor_drnea.q1,
+      floor_drnea.q3);
   std::printf(
       "Dynamics floor = N * (t_RNEA + t_dRNEA) = N * %.3f us (single thread). Goals: kido iteration <= 0.5x "
       "FDDP's, <= 2x the floor.\n",
@@ -670,6 +683,9 @@ int main(int argc, char** argv) {
      << "  \"dynamics_us\": {\"rnea\": " << jsonSummary(dyn.rnea)
      << ", \"rnea_derivatives\": " << jsonSummary(dyn.rnea_derivatives)
      << ", \"aba\": " << jsonSummary(dyn.aba) << ", \"aba_derivatives\": " << jsonSummary(dyn.aba_derivatives)
+     << ", \"floor_rnea_sampled_between_solves\": " << jsonSummary(floor_rnea)
+     << ", \"floor_rnea_derivatives_sampled_between_solves\": " << jsonSummary(floor_drnea)
+     << ", \"floor_per_stage_us\": " << jsonNumber(floor_per_stage_us)
      << ", \"rnea_plus_derivatives_per_stage_one_data_per_stage\": {";
   for (auto it = stage_pair_us.begin(); it != stage_pair_us.end(); ++it)
     js << (it == stage_pair_us.begin() ? "" : ", ") << "\"" << it->first << "\": " << jsonSummary(it->second);

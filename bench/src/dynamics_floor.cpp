@@ -24,6 +24,51 @@ Eigen::VectorXd randomConfiguration(const pinocchio::Model& model, std::mt19937&
 
 }  // namespace
 
+struct FloorSampler::Impl {
+  Impl(const pinocchio::Model& m, unsigned seed) : model(m), data(m) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (int k = 0; k < 64; ++k) {
+      qs.push_back(randomConfiguration(model, rng));
+      vs.push_back(10 * Eigen::VectorXd::NullaryExpr(model.nv, [&] { return unit(rng); }));
+      as.push_back(10 * Eigen::VectorXd::NullaryExpr(model.nv, [&] { return unit(rng); }));
+    }
+    data.dtau_dq.setZero();
+    data.dtau_dv.setZero();
+    data.M.setZero();
+  }
+  const pinocchio::Model& model;
+  pinocchio::Data data;
+  std::vector<Eigen::VectorXd> qs, vs, as;
+  std::size_t next = 0;
+  double sink = 0;
+};
+
+FloorSampler::FloorSampler(const pinocchio::Model& model, unsigned seed)
+    : impl_(std::make_unique<Impl>(model, seed)) {}
+FloorSampler::~FloorSampler() = default;
+
+void FloorSampler::sample(int batches, int batch) {
+  Impl& s = *impl_;
+  for (int b = 0; b < batches; ++b) {
+    auto start = Clock::now();
+    for (int k = 0; k < batch; ++k) {
+      const std::size_t i = (s.next + k) % s.qs.size();
+      s.sink += pinocchio::rnea(s.model, s.data, s.qs[i], s.vs[i], s.as[i])[0];
+    }
+    rnea_us_.push_back(1e3 * millisecondsSince(start) / batch);
+    start = Clock::now();
+    for (int k = 0; k < batch; ++k) {
+      const std::size_t i = (s.next + k) % s.qs.size();
+      pinocchio::computeRNEADerivatives(s.model, s.data, s.qs[i], s.vs[i], s.as[i]);
+      s.sink += s.data.dtau_dq(0, 0);
+    }
+    drnea_us_.push_back(1e3 * millisecondsSince(start) / batch);
+    s.next += batch;
+  }
+  if (!std::isfinite(s.sink)) rnea_us_.back() = NAN;  // keeps the calls observable to the optimiser
+}
+
 Summary timeRneaPairPerStage(const pinocchio::Model& model, int num_stages, int samples, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
