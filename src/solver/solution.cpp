@@ -54,9 +54,14 @@ void checkSolution(const Solution& s, const Robot& robot, int N) {
 void applyStep(const Robot& robot, const Solution& from, const Direction& d, double alpha, Solution& to,
                Vector& scratch) {
   const int N = from.numStages();
+  const bool euclidean = robot.hasEuclideanTangent() && robot.nq() == robot.nv();
   for (int i = 0; i <= N; ++i) {
-    scratch.noalias() = alpha * d.dq[i];
-    robot.integrate(from.q[i], scratch, to.q[i]);
+    if (euclidean) {
+      to.q[i] = from.q[i] + alpha * d.dq[i];  // R^n: skips pinocchio's per-joint Lie-group dispatch
+    } else {
+      scratch.noalias() = alpha * d.dq[i];
+      robot.integrate(from.q[i], scratch, to.q[i]);
+    }
     to.v[i] = from.v[i] + alpha * d.dv[i];
     to.lambda[i] = from.lambda[i] + alpha * (d.lambda[i] - from.lambda[i]);
     to.gamma[i] = from.gamma[i] + alpha * (d.gamma[i] - from.gamma[i]);

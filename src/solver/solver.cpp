@@ -162,7 +162,12 @@ bool Solver::computeDirection() {
     direction_.gamma[i] = costate_[i].tail(n);
     if (i < N) direction_.da[i] = w_[i];
   }
-  forEachStage(N, options_.threads, [&](int i) { expandStage(*problem_, i, *stages_[i], direction_); });
+  // Lines 7–9 are parallel in the paper, but at small nv a stage's expansion (~0.3 us at nv = 7) costs
+  // less than an OpenMP fork/join and the cache traffic of handing stages to another core (measured:
+  // 2 threads made computeDirection 50% slower at nv = 7, N = 50). Parallel only for large robots.
+  constexpr int kParallelExpansionMinNv = 20;
+  forEachStage(N, n >= kParallelExpansionMinNv ? options_.threads : 1,
+               [&](int i) { expandStage(*problem_, i, *stages_[i], direction_); });
   return true;
 }
 
