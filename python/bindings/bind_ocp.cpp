@@ -99,8 +99,11 @@ void bindOcp(nb::module_& m) {
           },
           "robot"_a, "weight"_a, "reference"_a = nb::none());
 
-  nb::class_<FramePositionCost, CostTerm>(m, "FramePositionCost",
-                                          "0.5 |p_frame(q) - p_ref|²_W, position of a frame in the world.")
+  nb::class_<FrameCost, CostTerm>(m, "FrameCost", "Base of the costs on a frame of the robot.")
+      .def_prop_ro("frame", &FrameCost::frameName, "Name of the frame.");
+
+  nb::class_<FramePositionCost, FrameCost>(m, "FramePositionCost",
+                                           "0.5 |p_frame(q) - p_ref|²_W, position of a frame in the world.")
       .def(
           "__init__",
           [](FramePositionCost* self, const Robot& robot, const std::string& frame, nb::handle weight,
@@ -108,10 +111,9 @@ void bindOcp(nb::module_& m) {
             new (self) FramePositionCost(robot, frame, toWeight(weight, 3), reference);
           },
           "robot"_a, "frame"_a, "weight"_a, "reference"_a)
-      .def_prop_ro("frame", &FramePositionCost::frameName)
       .def_prop_rw("reference", &FramePositionCost::reference, &FramePositionCost::setReference);
 
-  nb::class_<FramePlacementCost, CostTerm>(
+  nb::class_<FramePlacementCost, FrameCost>(
       m, "FramePlacementCost",
       "0.5 |log6(M_ref⁻¹ M_frame(q))|²_W, placement of a frame in SE(3); weight order (linear, angular).")
       .def(
@@ -121,7 +123,6 @@ void bindOcp(nb::module_& m) {
             new (self) FramePlacementCost(robot, frame, toWeight(weight, 6), toPlacement(reference));
           },
           "robot"_a, "frame"_a, "weight"_a, "reference"_a, "reference: a pinocchio.SE3 or a 4x4 matrix.")
-      .def_prop_ro("frame", &FramePlacementCost::frameName)
       .def_prop_rw(
           "reference",
           [](const FramePlacementCost& c) { return Eigen::Matrix4d(c.reference().toHomogeneousMatrix()); },

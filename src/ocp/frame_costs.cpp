@@ -13,11 +13,15 @@ struct FramePlacementCostData : CostData {
 };
 }  // namespace
 
+FrameCost::FrameCost(std::string name, const Robot& robot, const std::string& frame, int residual_size,
+                     const Vector& weight)
+    : CostTerm(std::move(name), StageVariable::q, residual_size, weight),
+      frame_name_(frame),
+      frame_(robot.frameId(frame)) {}
+
 FramePositionCost::FramePositionCost(const Robot& robot, const std::string& frame, const Vector& weight,
                                      const Vector& reference)
-    : CostTerm("FramePositionCost", StageVariable::q, 3, weight),
-      frame_name_(frame),
-      frame_(robot.frameId(frame)) {
+    : FrameCost("FramePositionCost", robot, frame, 3, weight) {
   setReference(reference);
 }
 
@@ -39,9 +43,7 @@ void FramePositionCost::residualJacobian(CostData& data, const Robot& robot, Rob
 
 FramePlacementCost::FramePlacementCost(const Robot& robot, const std::string& frame, const Vector& weight,
                                        const pinocchio::SE3& reference)
-    : CostTerm("FramePlacementCost", StageVariable::q, 6, weight),
-      frame_name_(frame),
-      frame_(robot.frameId(frame)) {
+    : FrameCost("FramePlacementCost", robot, frame, 6, weight) {
   setReference(reference);
 }
 

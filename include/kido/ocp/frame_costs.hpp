@@ -5,50 +5,56 @@
 
 namespace kido {
 
+/// What the frame costs share: the frame, and the joint placements and Jacobians they read.
+class FrameCost : public CostTerm {
+ public:
+  const std::string& frameName() const { return frame_name_; }
+  bool needsKinematics() const override { return true; }
+
+ protected:
+  /// Throws std::invalid_argument if the robot has no frame of that name.
+  FrameCost(std::string name, const Robot& robot, const std::string& frame, int residual_size,
+            const Vector& weight);
+  bool hasIdentityJacobian() const override { return false; }
+
+  std::string frame_name_;
+  pinocchio::FrameIndex frame_;
+};
+
 /// 0.5 |p_frame(q) - p_ref|²_W, p in the world frame; J = R(q) J_local[linear rows].
-class FramePositionCost : public CostTerm {
+class FramePositionCost : public FrameCost {
  public:
   FramePositionCost(const Robot& robot, const std::string& frame, const Vector& weight,
                     const Vector& reference);
   const Vector& reference() const { return reference_; }
   void setReference(const Vector& reference);
-  const std::string& frameName() const { return frame_name_; }
-  bool needsKinematics() const override { return true; }
 
  protected:
   void residual(CostData& data, const Robot& robot, RobotData& robot_data,
                 const StagePoint& x) const override;
-  bool hasIdentityJacobian() const override { return false; }
   void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
                         const StagePoint& x) const override;
 
  private:
-  std::string frame_name_;
-  pinocchio::FrameIndex frame_;
   Vector reference_;
 };
 
 /// 0.5 |log6(M_ref^{-1} M_frame(q))|²_W; J = Jlog6(M_ref^{-1} M) J_local. Weight order: linear, angular.
-class FramePlacementCost : public CostTerm {
+class FramePlacementCost : public FrameCost {
  public:
   FramePlacementCost(const Robot& robot, const std::string& frame, const Vector& weight,
                      const pinocchio::SE3& reference);
   const pinocchio::SE3& reference() const { return reference_; }
   void setReference(const pinocchio::SE3& reference);
-  const std::string& frameName() const { return frame_name_; }
-  bool needsKinematics() const override { return true; }
   std::unique_ptr<CostData> createData(const Robot& robot) const override;
 
  protected:
   void residual(CostData& data, const Robot& robot, RobotData& robot_data,
                 const StagePoint& x) const override;
-  bool hasIdentityJacobian() const override { return false; }
   void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
                         const StagePoint& x) const override;
 
  private:
-  std::string frame_name_;
-  pinocchio::FrameIndex frame_;
   pinocchio::SE3 reference_;
   pinocchio::SE3 reference_inverse_;
 };
