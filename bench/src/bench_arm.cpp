@@ -472,43 +472,65 @@ int main(int argc, char** argv) {
 
       // Iteration primitives at a converged trajectory (kido: its own solution; crocoddyl, FDDP and DDP
       // alike: FDDP's solution) from the first initial state FDDP solved: a fixed-work measurement, no
-      // convergence or line search involved.
+      // convergence or line search involved. Sampled round-robin over the four solvers, like the solves, in
+      // blocks of one discarded warm-up sample (the other solvers' data have left the caches) and kBlock
+      // recorded ones.
       int ref_state = 0;
       while (ref_state + 1 < S && !r_fddp.converged[ref_state]) ++ref_state;
-      for (Record* rec : {&r_ls, &r_full}) {
-        kido::Solver& solver = rec == &r_ls ? kido_ls : kido_full;
-        runKido(solver, *rec, 0, ref_state, false);
-        std::vector<double> t_eval, t_dir, t_total;
-        for (int k = 0; k < primitive_samples; ++k) {
-          const auto t0 = Clock::now();
-          solver.evaluate();
-          const auto t1 = Clock::now();
-          if (!solver.computeDirection())
-            throw std::runtime_error("kido computeDirection failed: " + solver.reason());
-          const auto t2 = Clock::now();
-          t_eval.push_back(usBetween(t0, t1));
-          t_dir.push_back(usBetween(t1, t2));
-          t_total.push_back(usBetween(t0, t2));
-        }
-        rec->primitive_parts_us["evaluate"] = bench::summarize(t_eval);
-        rec->primitive_parts_us["computeDirection"] = bench::summarize(t_dir);
-        rec->primitive_total_us = bench::summarize(t_total);
-      }
+      runKido(kido_ls, r_ls, 0, ref_state, false);
+      runKido(kido_full, r_full, 0, ref_state, false);
       runCroc(fddp, r_fddp, 0, ref_state, false);
       const std::vector<VectorXd> xs_ref = fddp.states(), us_ref = fddp.controls();
-      for (Record* rec : {&r_fddp, &r_ddp}) {
-        bench::CrocArm& croc = rec == &r_fddp ? fddp : ddp;
-        bench::CrocIterationBreakdown b;
-        try {
-          b = croc.timeIteration(xs_ref, us_ref, primitive_samples);
-        } catch (const std::exception& e) {
-          std::cerr << rec->solver << ": iteration primitives failed (" << e.what() << ")\n";
-          b.total.median = b.calc_diff.median = b.backward.median = b.forward.median = NAN;
+      bool croc_primitives_ok = true;
+      try {
+        fddp.prepareIteration(xs_ref, us_ref);
+        ddp.prepareIteration(xs_ref, us_ref);
+      } catch (const std::exception& e) {
+        std::cerr << "crocoddyl iteration primitives: set-up failed (" << e.what() << ")\n";
+        croc_primitives_ok = false;
+      }
+      std::map<Record*, std::map<std::string, std::vector<double>>> parts;
+      std::map<Record*, std::vector<double>> totals;
+      constexpr int kBlock = 4;
+      for (int round = 0; round < (primitive_samples + kBlock - 1) / kBlock; ++round) {
+        for (Record* rec : {&r_ls, &r_full}) {
+          kido::Solver& solver = rec == &r_ls ? kido_ls : kido_full;
+          for (int j = 0; j <= kBlock; ++j) {
+            const auto t0 = Clock::now();
+            solver.evaluate();
+            const auto t1 = Clock::now();
+            if (!solver.computeDirection())
+              throw std::runtime_error("kido computeDirection failed: " + solver.reason());
+            const auto t2 = Clock::now();
+            if (j == 0) continue;
+            parts[rec]["evaluate"].push_back(usBetween(t0, t1));
+            parts[rec]["computeDirection"].push_back(usBetween(t1, t2));
+            totals[rec].push_back(usBetween(t0, t2));
+          }
         }
-        rec->primitive_parts_us["calcDiff"] = b.calc_diff;
-        rec->primitive_parts_us["backwardPass"] = b.backward;
-        rec->primitive_parts_us["forwardPass"] = b.forward;
-        rec->primitive_total_us = b.total;
+        for (Record* rec : {&r_fddp, &r_ddp}) {
+          bench::CrocArm& croc = rec == &r_fddp ? fddp : ddp;
+          for (int j = 0; j <= kBlock && croc_primitives_ok; ++j) {
+            try {
+              const bench::CrocIterationSample c = croc.sampleIteration();
+              if (j == 0) continue;
+              parts[rec]["calcDiff"].push_back(c.calc_diff);
+              parts[rec]["backwardPass"].push_back(c.backward);
+              parts[rec]["forwardPass"].push_back(c.forward);
+              totals[rec].push_back(c.calc_diff + c.backward + c.forward);
+            } catch (const std::exception& e) {
+              std::cerr << rec->solver << ": iteration primitives failed (" << e.what() << ")\n";
+              croc_primitives_ok = false;
+            }
+          }
+        }
+      }
+      for (Record* rec : {&r_ls, &r_full, &r_fddp, &r_ddp}) {
+        for (const auto& [name, values] : parts[rec])
+          rec->primitive_parts_us[name] = bench::summarize(values);
+        rec->primitive_total_us = bench::summarize(totals[rec]);
+        if (totals[rec].empty() || (!croc_primitives_ok && (rec == &r_fddp || rec == &r_ddp)))
+          rec->primitive_total_us.median = NAN;
       }
       for (Record* rec : {&r_ls, &r_full, &r_fddp, &r_ddp}) records.push_back(*rec);
     }

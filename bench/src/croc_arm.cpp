@@ -85,6 +85,7 @@ struct CrocArm::Impl {
   std::shared_ptr<crocoddyl::SolverDDP> solver;  // SolverFDDP derives from SolverDDP
   std::shared_ptr<IterationCounter> counter;
   std::vector<VectorXd> xs_init, us_init;
+  std::vector<VectorXd> xs_fixed, us_fixed;  // trajectory of the iteration primitives
 };
 
 CrocArm::CrocArm(const pinocchio::Model& model, const Eigen::VectorXd& q_ref, const Eigen::VectorXd& u_ref,
@@ -136,41 +137,40 @@ CrocSolveResult CrocArm::solve() {
   return r;
 }
 
-CrocIterationBreakdown CrocArm::timeIteration(const std::vector<Eigen::VectorXd>& xs_in,
-                                              const std::vector<Eigen::VectorXd>& us_in, int samples) {
+void CrocArm::prepareIteration(const std::vector<Eigen::VectorXd>& xs_in,
+                               const std::vector<Eigen::VectorXd>& us_in) {
   Impl& s = *impl_;
-  const std::vector<VectorXd> xs = xs_in, us = us_in;  // copies: the arguments may be this solver's own
-  s.problem->set_x0(xs.front());
+  s.xs_fixed = xs_in;  // copies: the arguments may be this solver's own trajectories
+  s.us_fixed = us_in;
+  s.problem->set_x0(s.xs_fixed.front());
   // One solver iteration from (xs, us) resets the solver's internal state left by earlier solves (the
-  // regularisation, the rollout's start xs_try[0] = x0), which the primitives below rely on.
-  s.solver->solve(xs, us, 1, false);
-  s.solver->setCandidate(xs, us, false);
+  // regularisation, the rollout's start xs_try[0] = x0), which the primitives rely on.
+  s.solver->solve(s.xs_fixed, s.us_fixed, 1, false);
+  s.solver->setCandidate(s.xs_fixed, s.us_fixed, false);
   // calc first: solver.calcDiff() calls it only on the first iteration of a solve, and the nodes' data may
   // still hold another trajectory. Then derivatives and gaps, so the backward pass starts consistent.
-  s.problem->calc(xs, us);
+  s.problem->calc(s.xs_fixed, s.us_fixed);
   s.solver->calcDiff();
-  std::vector<double> t_diff, t_bwd, t_fwd, t_total;
-  for (int k = 0; k < samples; ++k) {
-    // The forward pass leaves the nodes' calc data at the trial point: restore them at (xs, us), untimed, as
-    // in a solve, where the accepted rollout has just computed them. Without this the stale data feed back
-    // into the next sample's derivatives and, over many samples, the rollouts diverge.
-    s.problem->calc(xs, us);
-    const auto t0 = Clock::now();
-    s.problem->calcDiff(xs, us);
-    const auto t1 = Clock::now();
-    s.solver->backwardPass();
-    const auto t2 = Clock::now();
-    s.solver->forwardPass(1.0);
-    const auto t3 = Clock::now();
-    auto us_of = [](Clock::time_point a, Clock::time_point b) {
-      return std::chrono::duration<double, std::micro>(b - a).count();
-    };
-    t_diff.push_back(us_of(t0, t1));
-    t_bwd.push_back(us_of(t1, t2));
-    t_fwd.push_back(us_of(t2, t3));
-    t_total.push_back(us_of(t0, t3));
-  }
-  return {summarize(t_diff), summarize(t_bwd), summarize(t_fwd), summarize(t_total)};
+}
+
+CrocIterationSample CrocArm::sampleIteration() {
+  Impl& s = *impl_;
+  if (s.xs_fixed.empty()) throw std::logic_error("CrocArm::sampleIteration: call prepareIteration first");
+  // The forward pass leaves the nodes' calc data at the trial point: restore them at (xs, us), untimed, as in
+  // a solve, where the accepted rollout has just computed them. Without this the stale data feed back into
+  // the next sample's derivatives and, over many samples, the rollouts diverge.
+  s.problem->calc(s.xs_fixed, s.us_fixed);
+  const auto t0 = Clock::now();
+  s.problem->calcDiff(s.xs_fixed, s.us_fixed);
+  const auto t1 = Clock::now();
+  s.solver->backwardPass();
+  const auto t2 = Clock::now();
+  s.solver->forwardPass(1.0);
+  const auto t3 = Clock::now();
+  auto us_of = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::micro>(b - a).count();
+  };
+  return {us_of(t0, t1), us_of(t1, t2), us_of(t2, t3)};
 }
 
 double CrocArm::stopThreshold() const { return impl_->solver->get_th_stop(); }

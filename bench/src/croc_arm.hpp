@@ -33,9 +33,9 @@ struct CrocSolveResult {
   bool converged = false;
 };
 
-/// Medians (microseconds) of the primitives of one crocoddyl iteration at a fixed iterate.
-struct CrocIterationBreakdown {
-  Summary calc_diff, backward, forward, total;
+/// One crocoddyl iteration's primitives, microseconds.
+struct CrocIterationSample {
+  double calc_diff = 0, backward = 0, forward = 0;
 };
 
 class CrocArm {
@@ -52,11 +52,12 @@ class CrocArm {
   void setInitialState(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0);
   /// Solves from the initial guess of the last setInitialState().
   CrocSolveResult solve();
-  /// One iteration's work at the trajectory (xs, us), primitive by primitive: problem.calcDiff, backwardPass
-  /// and forwardPass(1) (the rollout, which includes calc of every node). Use a converged trajectory: from a
-  /// poor guess the full-step rollout may diverge (crocoddyl throws; its own line search catches that).
-  CrocIterationBreakdown timeIteration(const std::vector<Eigen::VectorXd>& xs,
-                                       const std::vector<Eigen::VectorXd>& us, int samples);
+  /// Fixes the trajectory (xs, us) for sampleIteration(). Use a converged trajectory: from a poor guess the
+  /// full-step rollout may diverge (crocoddyl throws; its own line search catches that).
+  void prepareIteration(const std::vector<Eigen::VectorXd>& xs, const std::vector<Eigen::VectorXd>& us);
+  /// One iteration's work at that trajectory, primitive by primitive: problem.calcDiff, backwardPass and
+  /// forwardPass(1) (the rollout, which includes calc of every node).
+  CrocIterationSample sampleIteration();
   double stopThreshold() const;
   std::size_t threads() const;
   /// State and control trajectories of the last solve.
