@@ -227,6 +227,8 @@ struct Record {
   bool deterministic = true;              // same iterations and cost in every repeat
   Summary primitive_total_us;             // one iteration's primitives at a converged trajectory
   std::map<std::string, Summary> primitive_parts_us;
+  Summary floor_rnea_us, floor_drnea_us;  // the floor sampled between this configuration's solves
+  double floorPerStageUs() const { return floor_rnea_us.median + floor_drnea_us.median; }
   Summary solveSummary() const { return bench::summarize(solve_ms); }
   Summary iterSummary() const { return bench::summarize(iter_ms); }
   int convergedCount() const {
@@ -381,10 +383,10 @@ int main(int argc, char** argv) {
       dyn.rnea.median, dyn.rnea.q1, dyn.rnea.q3, dyn.rnea_derivatives.median, dyn.rnea_derivatives.q1,
       dyn.rnea_derivatives.q3, dyn.aba.median, dyn.aba.q1, dyn.aba.q3, dyn.aba_derivatives.median,
       dyn.aba_derivatives.q1, dyn.aba_derivatives.q3);
-  // The floor used for the ratios: RNEA and dRNEA sampled between solves (FloorSampler), so machine noise
-  // hits it like the solver timings; the dedicated measurement above is printed for reference.
-  bench::FloorSampler floor_sampler(robot->model(), args.seed + 4);
-  floor_sampler.sample(args.quick ? 5 : 20, 50);
+  // The floor used for the ratios: RNEA and dRNEA sampled between the solves of each configuration
+  // (FloorSampler), so machine noise hits it like the solver timings it is divided into; the dedicated
+  // measurement above is printed for reference. Pooled samples of all configurations:
+  std::vector<double> pooled_rnea_us, pooled_drnea_us;
   std::map<int, Summary> stage_pair_us;  // RNEA + dRNEA per stage with one Data per stage, per N
   for (int N : horizons)
     stage_pair_us[N] = bench::timeRneaPairPerStage(robot->model(), N, args.quick ? 20 : 400, args.seed + 3);
@@ -457,11 +459,15 @@ int main(int argc, char** argv) {
       };
       // Warm-up (untimed) in full mode, then interleave solvers so that machine noise hits all alike.
       const int warmup = args.quick ? 0 : 1;
+      bench::FloorSampler config_floor(robot->model(), args.seed + 4);
       for (int repeat = -warmup; repeat < args.repeats; ++repeat) {
         const bool record = repeat >= 0;
-        // Single-threaded floor, sampled in the 1-thread configurations only (after a 2-thread solve the
-        // OpenMP worker still spins on the other CPU for a while).
-        if (record && threads == 1) floor_sampler.sample(args.quick ? 2 : 5, 50);
+        // Single-threaded floor. After a 2-thread solve the OpenMP worker spins on the other CPU for a while
+        // before it sleeps: let it settle first.
+        if (record) {
+          if (threads > 1) std::this_thread::sleep_for(std::chrono::milliseconds(3));
+          config_floor.sample(args.quick ? 2 : 5, 50);
+        }
         for (int s = 0; s < S; ++s) {
           runKido(kido_ls, r_ls, repeat, s, record);
           runKido(kido_full, r_full, repeat, s, record);
@@ -532,7 +538,15 @@ int main(int argc, char** argv) {
         if (totals[rec].empty() || (!croc_primitives_ok && (rec == &r_fddp || rec == &r_ddp)))
           rec->primitive_total_us.median = NAN;
       }
-      for (Record* rec : {&r_ls, &r_full, &r_fddp, &r_ddp}) records.push_back(*rec);
+      pooled_rnea_us.insert(pooled_rnea_us.end(), config_floor.rneaSamples().begin(),
+                            config_floor.rneaSamples().end());
+      pooled_drnea_us.insert(pooled_drnea_us.end(), config_floor.rneaDerivativesSamples().begin(),
+                             config_floor.rneaDerivativesSamples().end());
+      for (Record* rec : {&r_ls, &r_full, &r_fddp, &r_ddp}) {
+        rec->floor_rnea_us = config_floor.rnea();
+        rec->floor_drnea_us = config_floor.rneaDerivatives();
+        records.push_back(*rec);
+      }
     }
   }
 
@@ -579,16 +593,19 @@ int main(int argc, char** argv) {
       if (r.solver == solver && r.N == N && r.threads == threads) return r;
     throw std::logic_error("missing record " + solver);
   };
-  const Summary floor_rnea = floor_sampler.rnea(), floor_drnea = floor_sampler.rneaDerivatives();
+  const Summary floor_rnea = bench::summarize(pooled_rnea_us),
+                floor_drnea = bench::summarize(pooled_drnea_us);
   const double floor_per_stage_us = floor_rnea.median + floor_drnea.median;
   std::printf(
-      "Dynamics floor sampled between the solves (%zu samples of 50 calls each): RNEA %.3f us [%.3f-%.3f], "
-      "dRNEA %.3f us [%.3f-%.3f]\n",
+      "Dynamics floor sampled between the solves (%zu samples of 50 calls each, all configurations): RNEA "
+      "%.3f us "
+      "[%.3f-%.3f], dRNEA %.3f us [%.3f-%.3f]\n",
       floor_rnea.count, floor_rnea.median, floor_rnea.q1, floor_rnea.q3, floor_drnea.median, floor_drnea.q1,
       floor_drnea.q3);
   std::printf(
-      "Dynamics floor = N * (t_RNEA + t_dRNEA) = N * %.3f us (single thread). Goals: kido iteration <= 0.5x "
-      "FDDP's, <= 2x the floor.\n",
+      "Dynamics floor = N * (t_RNEA + t_dRNEA), single-threaded, from the samples taken during each row's "
+      "own "
+      "solves\n(pooled: N * %.3f us). Goals: kido iteration <= 0.5x FDDP's, <= 2x the floor.\n",
       floor_per_stage_us);
   std::printf("%4s %3s  %9s  %-10s  %9s  %8s  %11s  %10s  %13s  %s\n", "N", "thr", "floor ms", "kido",
               "iter ms", "/ floor", "/ FDDP iter", "/ DDP iter", "/ floor(N Data)",
@@ -598,7 +615,7 @@ int main(int argc, char** argv) {
   bool first_ratio = true;
   for (int N : horizons) {
     for (int threads : thread_counts) {
-      const double floor_ms = N * floor_per_stage_us / 1e3;
+      const double floor_ms = N * find("kido", N, threads).floorPerStageUs() / 1e3;
       const Record& f = find("crocoddyl-FDDP", N, threads);
       const Record& d = find("crocoddyl-DDP", N, threads);
       for (const char* name : {"kido", "kido-noLS"}) {
@@ -724,6 +741,8 @@ int main(int argc, char** argv) {
       js << (st ? ", " : "") << "\"" << r.status[st] << "\"";
     js << "]"
        << ", \"deterministic\": " << (r.deterministic ? "true" : "false")
+       << ", \"floor_rnea_us\": " << jsonSummary(r.floor_rnea_us)
+       << ", \"floor_rnea_derivatives_us\": " << jsonSummary(r.floor_drnea_us)
        << ", \"primitive_iter_us\": " << jsonSummary(r.primitive_total_us) << ", \"primitive_parts_us\": {";
     bool first = true;
     for (const auto& [part, s] : r.primitive_parts_us) {

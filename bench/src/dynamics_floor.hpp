@@ -30,6 +30,8 @@ class FloorSampler {
   void sample(int batches, int batch);
   Summary rnea() const { return summarize(rnea_us_); }
   Summary rneaDerivatives() const { return summarize(drnea_us_); }
+  const std::vector<double>& rneaSamples() const { return rnea_us_; }
+  const std::vector<double>& rneaDerivativesSamples() const { return drnea_us_; }
 
  private:
   struct Impl;
