@@ -22,43 +22,61 @@ find_package(kido CONFIG REQUIRED)
 find_package(crocoddyl CONFIG REQUIRED)
 find_package(example-robot-data CONFIG QUIET)
 
-set(KIDO_BENCH_URDF "" CACHE FILEPATH "Panda URDF (default: example-robot-data's)")
-if(NOT KIDO_BENCH_URDF)
+# example-robot-data's robots/ directory (URDFs of the Panda, Baxter, Talos).
+set(KIDO_BENCH_ERD_ROBOTS_DIR "" CACHE PATH "example-robot-data's robots directory (default: found package)")
+if(NOT KIDO_BENCH_ERD_ROBOTS_DIR)
   if(TARGET example-robot-data::example-robot-data)
     get_target_property(_erd_defs example-robot-data::example-robot-data INTERFACE_COMPILE_DEFINITIONS)
     foreach(_def IN LISTS _erd_defs)
       if(_def MATCHES "^EXAMPLE_ROBOT_DATA_MODEL_DIR=\"?([^\"]*)\"?$")
-        set(KIDO_BENCH_URDF "${CMAKE_MATCH_1}/panda_description/urdf/panda.urdf")
+        set(KIDO_BENCH_ERD_ROBOTS_DIR "${CMAKE_MATCH_1}")
       endif()
     endforeach()
   endif()
-  if(NOT KIDO_BENCH_URDF OR NOT EXISTS "${KIDO_BENCH_URDF}")
+  if(NOT KIDO_BENCH_ERD_ROBOTS_DIR OR NOT EXISTS "${KIDO_BENCH_ERD_ROBOTS_DIR}/panda_description")
     foreach(_prefix IN LISTS CMAKE_PREFIX_PATH)
-      set(_candidate "${_prefix}/share/example-robot-data/robots/panda_description/urdf/panda.urdf")
-      if(EXISTS "${_candidate}")
-        set(KIDO_BENCH_URDF "${_candidate}")
+      if(EXISTS "${_prefix}/share/example-robot-data/robots/panda_description")
+        set(KIDO_BENCH_ERD_ROBOTS_DIR "${_prefix}/share/example-robot-data/robots")
         break()
       endif()
     endforeach()
   endif()
 endif()
-if(NOT KIDO_BENCH_URDF OR NOT EXISTS "${KIDO_BENCH_URDF}")
-  message(WARNING "panda.urdf not found; pass --urdf to bench_arm or set KIDO_BENCH_URDF")
-  set(KIDO_BENCH_URDF "")
+if(NOT KIDO_BENCH_ERD_ROBOTS_DIR OR NOT EXISTS "${KIDO_BENCH_ERD_ROBOTS_DIR}")
+  message(WARNING "example-robot-data's robots directory not found; pass --robots-dir to bench_sweep")
+  set(KIDO_BENCH_ERD_ROBOTS_DIR "")
+endif()
+# The Panda URDF on its own (kept for targets that take one URDF).
+set(KIDO_BENCH_URDF "" CACHE FILEPATH "Panda URDF (default: example-robot-data's)")
+if(NOT KIDO_BENCH_URDF AND KIDO_BENCH_ERD_ROBOTS_DIR)
+  set(KIDO_BENCH_URDF "${KIDO_BENCH_ERD_ROBOTS_DIR}/panda_description/urdf/panda.urdf")
 endif()
 message(STATUS "bench: kido ${kido_VERSION} from ${kido_DIR}")
 message(STATUS "bench: crocoddyl ${crocoddyl_VERSION} from ${crocoddyl_DIR}")
-message(STATUS "bench: URDF ${KIDO_BENCH_URDF}")
+message(STATUS "bench: example-robot-data robots in ${KIDO_BENCH_ERD_ROBOTS_DIR}")
 
-# Three translation units, so the two pinocchio-heavy ones compile in parallel.
-add_executable(bench_arm src/bench_arm.cpp src/croc_arm.cpp src/dynamics_floor.cpp)
-target_link_libraries(bench_arm PRIVATE kido::kido crocoddyl::crocoddyl)
-target_compile_options(bench_arm PRIVATE -Wall -Wextra -Wpedantic)
-target_compile_definitions(bench_arm PRIVATE
-  KIDO_BENCH_DEFAULT_JSON="${CMAKE_CURRENT_BINARY_DIR}/bench_arm.json"
-  KIDO_BENCH_DEFAULT_URDF="${KIDO_BENCH_URDF}"
-  KIDO_BENCH_KIDO_VERSION="${kido_VERSION}"
-  KIDO_BENCH_BUILD_FLAGS="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS_RELEASE}")
+set(KIDO_BENCH_WARNINGS -Wall -Wextra -Wpedantic)
 # libcrocoddyl has no RUNPATH to urdfdom & co.: with old-style RPATH the executable's path list also serves
 # the libraries it loads (toolchain.md).
-target_link_options(bench_arm PRIVATE -Wl,--disable-new-dtags)
+set(KIDO_BENCH_LINK_OPTIONS -Wl,--disable-new-dtags)
+
+# Shared by the benchmark executables: crocoddyl problems, the dynamics floor.
+add_library(kido_bench_common STATIC src/croc_arm.cpp src/dynamics_floor.cpp)
+target_include_directories(kido_bench_common PUBLIC src)
+target_link_libraries(kido_bench_common PUBLIC kido::kido crocoddyl::crocoddyl)
+target_compile_options(kido_bench_common PRIVATE ${KIDO_BENCH_WARNINGS})
+
+# The Fig. 1 sweep (bench/run.sh). One concept per translation unit; the pinocchio/crocoddyl-heavy ones
+# (robots, croc_*, checks) compile in parallel.
+add_executable(bench_sweep
+  src/bench_sweep.cpp src/args.cpp src/machine.cpp src/robots.cpp src/cases.cpp src/croc_runner.cpp
+  src/croc_invdyn.cpp src/sweep.cpp src/checks.cpp src/goals.cpp src/report.cpp src/json_report.cpp
+  src/profile_mode.cpp)
+target_link_libraries(bench_sweep PRIVATE kido_bench_common)
+target_compile_options(bench_sweep PRIVATE ${KIDO_BENCH_WARNINGS})
+target_compile_definitions(bench_sweep PRIVATE
+  KIDO_BENCH_DEFAULT_JSON="${CMAKE_CURRENT_BINARY_DIR}/bench_sweep.json"
+  KIDO_BENCH_ERD_ROBOTS_DIR="${KIDO_BENCH_ERD_ROBOTS_DIR}"
+  KIDO_BENCH_KIDO_VERSION="${kido_VERSION}"
+  KIDO_BENCH_BUILD_FLAGS="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS_RELEASE}")
+target_link_options(bench_sweep PRIVATE ${KIDO_BENCH_LINK_OPTIONS})

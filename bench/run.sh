@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
-# One command for the kido vs crocoddyl benchmark: builds the kido core (unless KIDO_CMAKE_PREFIX names an
-# installed kido), builds bench/ against it and crocoddyl 3.2.1 from the venv, and runs bench_arm with the
-# arguments given here, e.g.
-#   bash bench/run.sh                 # full run (a few minutes), JSON in build/bench/bench_arm.json
-#   bash bench/run.sh --quick         # seconds; exits non-zero if a correctness check fails
+# One command for the kido vs crocoddyl benchmark sweep (the paper's Fig. 1): builds the kido core (unless
+# KIDO_CMAKE_PREFIX names an installed kido), builds bench/ against it and crocoddyl 3.2.1 from the venv,
+# runs bench_sweep with the arguments given here and plots its JSON (bench/plot_sweep.py), e.g.
+#   bash bench/run.sh                 # full run (~10 min), build/bench/bench_sweep.json + fig1_*.png
+#   bash bench/run.sh --quick         # under a minute; exits non-zero if a correctness check fails
+#   bash bench/run.sh --robots panda --horizons 50 --threads 1    # a subset
 #   KIDO_CMAKE_PREFIX=.venv/lib/python3.11/site-packages/kido bash bench/run.sh --quick
 # Environment: KIDO_VENV (default <repo>/.venv), KIDO_CMAKE_PREFIX (installed kido prefix, skips the core
 # build), KIDO_BENCH_BUILD_DIR (default <repo>/build/bench; the default JSON path is inside it),
-# KIDO_BENCH_JOBS (build parallelism, default 2). Build output goes to stderr, the table to stdout.
+# KIDO_BENCH_JOBS (build parallelism, default 2), KIDO_BENCH_NO_PLOT=1 (skip the PNGs). The KUKA iiwa row
+# needs pybullet_data (kuka_iiwa/model.urdf) importable in the venv, or --iiwa-urdf PATH; it is skipped with
+# a note otherwise. Build output goes to stderr, the table to stdout.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -57,4 +60,29 @@ if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCH
 } >&2
 
 export KIDO_BENCH_SOURCE
-exec "$BUILD/bench_arm" "$@"
+
+# The paper's KUKA iiwa, if pybullet's data package is there (a later --iiwa-urdf overrides this).
+EXTRA=()
+IIWA_DIR="$("$VENV/bin/python" -c 'import pybullet_data; print(pybullet_data.getDataPath())' 2>/dev/null || true)"
+if [[ -n "$IIWA_DIR" && -f "$IIWA_DIR/kuka_iiwa/model.urdf" ]]; then EXTRA=(--iiwa-urdf "$IIWA_DIR/kuka_iiwa/model.urdf"); fi
+
+# Where the JSON goes (the same rule as bench_sweep's), for the plot.
+JSON="$BUILD/bench_sweep.json"
+PLOT=1
+prev=""
+for a in "$@"; do
+  case "$a" in
+    --quick) [[ "$JSON" == "$BUILD/bench_sweep.json" ]] && JSON="$BUILD/bench_sweep_quick.json" ;;
+    --profile|-h|--help) PLOT=0 ;;
+  esac
+  if [[ "$prev" == "--json" ]]; then JSON="$a"; fi
+  prev="$a"
+done
+[[ "${KIDO_BENCH_NO_PLOT:-0}" == 1 ]] && PLOT=0
+
+status=0
+"$BUILD/bench_sweep" "${EXTRA[@]}" "$@" || status=$?
+if [[ "$PLOT" == 1 && -f "$JSON" && ( "$status" == 0 || "$status" == 1 ) ]]; then
+  "$VENV/bin/python" "$ROOT/bench/plot_sweep.py" "$JSON" || echo "bench/run.sh: plotting failed" >&2
+fi
+exit "$status"

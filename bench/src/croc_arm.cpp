@@ -175,6 +175,10 @@ CrocIterationSample CrocArm::sampleIteration() {
 
 double CrocArm::stopThreshold() const { return impl_->solver->get_th_stop(); }
 std::size_t CrocArm::threads() const { return impl_->problem->get_nthreads(); }
+double CrocArm::trajectoryCost(const std::vector<Eigen::VectorXd>& xs,
+                               const std::vector<Eigen::VectorXd>& us) {
+  return impl_->problem->calc(xs, us);
+}
 const std::vector<Eigen::VectorXd>& CrocArm::states() const { return impl_->solver->get_xs(); }
 const std::vector<Eigen::VectorXd>& CrocArm::controls() const { return impl_->solver->get_us(); }
 

@@ -60,6 +60,8 @@ class CrocArm {
   CrocIterationSample sampleIteration();
   double stopThreshold() const;
   std::size_t threads() const;
+  /// Total cost crocoddyl assigns to (xs, us) (problem.calc): sum of dt * running cost plus terminal cost.
+  double trajectoryCost(const std::vector<Eigen::VectorXd>& xs, const std::vector<Eigen::VectorXd>& us);
   /// State and control trajectories of the last solve.
   const std::vector<Eigen::VectorXd>& states() const;
   const std::vector<Eigen::VectorXd>& controls() const;
