@@ -1,0 +1,115 @@
+// Counts, order statistics and JSON of the robustness experiment.
+#include "robustness_summary.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace bench {
+
+SolverSummary summarize(const SolverRun& run) {
+  SolverSummary s;
+  std::vector<double> iterations, times;
+  for (const TrialRecord& t : run.trials) {
+    if (t.outcome == Outcome::Converged) {
+      ++s.converged;
+      iterations.push_back(t.iterations);
+      times.push_back(t.time_ms);
+    } else if (t.outcome == Outcome::Diverged) {
+      ++s.diverged;
+    } else {
+      ++s.stalled;
+    }
+  }
+  s.iterations = summarize(std::move(iterations));
+  s.time_ms = summarize(std::move(times));
+  return s;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string jsonNumber(double x) {
+  if (!std::isfinite(x)) return "null";
+  std::ostringstream o;
+  o.precision(10);
+  o << x;
+  return o.str();
+}
+
+std::string jsonSummary(const Summary& s) {
+  std::ostringstream o;
+  o << "{\"count\": " << s.count << ", \"median\": " << jsonNumber(s.median)
+    << ", \"q1\": " << jsonNumber(s.q1) << ", \"q3\": " << jsonNumber(s.q3)
+    << ", \"min\": " << jsonNumber(s.min) << ", \"max\": " << jsonNumber(s.max) << "}";
+  return o.str();
+}
+
+namespace {
+
+template <typename Get>
+std::string column(const std::vector<IterationRecord>& h, Get get) {
+  std::ostringstream o;
+  o << "[";
+  for (std::size_t k = 0; k < h.size(); ++k) o << (k ? ", " : "") << jsonNumber(get(h[k]));
+  o << "]";
+  return o.str();
+}
+
+std::string vectorJson(const Eigen::VectorXd& v) {
+  std::ostringstream o;
+  o << "[";
+  for (Eigen::Index j = 0; j < v.size(); ++j) o << (j ? ", " : "") << jsonNumber(v[j]);
+  o << "]";
+  return o.str();
+}
+
+}  // namespace
+
+std::string jsonTrial(const TrialRecord& t) {
+  const auto& h = t.history;
+  std::ostringstream o;
+  o << "{\"trial\": " << t.trial << ", \"seed\": " << t.seed << ", \"q0\": " << vectorJson(t.q0)
+    << ", \"v0\": " << vectorJson(t.v0) << ", \"outcome\": " << jsonString(toString(t.outcome))
+    << ", \"status\": " << jsonString(t.status) << ", \"reason\": " << jsonString(t.reason)
+    << ", \"iterations\": " << t.iterations << ", \"time_ms\": " << jsonNumber(t.time_ms)
+    << ", \"final_measure\": " << jsonNumber(t.final_measure)
+    << ", \"initial_cost\": " << jsonNumber(t.initial_cost)
+    << ", \"final_cost\": " << jsonNumber(t.final_cost)
+    << ",\n       \"history\": {\"iteration\": " << column(h, [](const auto& r) { return r.iteration; })
+    << ", \"measure\": " << column(h, [](const auto& r) { return r.measure; })
+    << ", \"cost\": " << column(h, [](const auto& r) { return r.cost; })
+    << ", \"feasibility\": " << column(h, [](const auto& r) { return r.feasibility; })
+    << ", \"gradient\": " << column(h, [](const auto& r) { return r.gradient; })
+    << ", \"step\": " << column(h, [](const auto& r) { return r.step; })
+    << ", \"regularisation\": " << column(h, [](const auto& r) { return r.regularisation; })
+    << ", \"time_ms\": " << column(h, [](const auto& r) { return r.time_ms; }) << "}}";
+  return o.str();
+}
+
+std::string jsonSolverRun(const SolverRun& run) {
+  const SolverSummary s = summarize(run);
+  std::ostringstream o;
+  o << "{\"name\": " << jsonString(run.name) << ", \"settings\": " << jsonString(run.settings)
+    << ", \"measure\": " << jsonString(run.measure) << ", \"tolerance\": " << jsonNumber(run.tolerance)
+    << ",\n     \"converged\": " << s.converged << ", \"diverged\": " << s.diverged
+    << ", \"stalled\": " << s.stalled << ", \"iterations_converged\": " << jsonSummary(s.iterations)
+    << ", \"time_ms_converged\": " << jsonSummary(s.time_ms) << ",\n     \"trials\": [";
+  for (std::size_t i = 0; i < run.trials.size(); ++i)
+    o << (i ? "," : "") << "\n      " << jsonTrial(run.trials[i]);
+  o << "]}";
+  return o.str();
+}
+
+}  // namespace bench
