@@ -80,3 +80,16 @@ target_compile_definitions(bench_sweep PRIVATE
   KIDO_BENCH_KIDO_VERSION="${kido_VERSION}"
   KIDO_BENCH_BUILD_FLAGS="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS_RELEASE}")
 target_link_options(bench_sweep PRIVATE ${KIDO_BENCH_LINK_OPTIONS})
+
+# The paper's Fig. 2 robustness experiment (bench/run.sh --robustness; bench/plot_robustness.py plots it).
+add_executable(bench_robustness
+  src/bench_robustness.cpp src/robustness_croc.cpp src/robustness_kido.cpp src/robustness_checks.cpp
+  src/robustness_trial.cpp src/robustness_summary.cpp)
+target_link_libraries(bench_robustness PRIVATE kido_bench_common)
+target_compile_options(bench_robustness PRIVATE ${KIDO_BENCH_WARNINGS})
+target_compile_definitions(bench_robustness PRIVATE
+  KIDO_BENCH_ROBUSTNESS_JSON="${CMAKE_CURRENT_BINARY_DIR}/bench_robustness.json"
+  KIDO_BENCH_DEFAULT_URDF="${KIDO_BENCH_URDF}"
+  KIDO_BENCH_KIDO_VERSION="${kido_VERSION}"
+  KIDO_BENCH_BUILD_FLAGS="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS_RELEASE}")
+target_link_options(bench_robustness PRIVATE ${KIDO_BENCH_LINK_OPTIONS})
