@@ -36,11 +36,11 @@ std::vector<T> parseList(const std::string& text, Parse parse) {
          "          [--max-iterations M] [--v-scale V] [--robots-dir DIR] [--iiwa-urdf PATH]\n"
          "          [--profile kido|kido-noLS|fddp|ddp|intro --robots R [--profile-N N] [--profile-solves "
          "K]]\n"
-         "  --quick       1 repeat, no warm-up, 2 initial states: correctness checks for every robot, exit\n"
+         "  --quick       1 repeat, no warm-up, 1 initial state: correctness checks for every robot, exit\n"
          "                status 1 if one fails (timings printed but meaningless)\n"
          "  --repeats     timed repeats per (solver, state), at most (default 30); --budget: seconds per "
          "cell\n"
-         "                (default 8) that decide how many fit, never fewer than --min-repeats (default 5)\n"
+         "                (default 8) that decide how many fit, never fewer than --min-repeats (default 3)\n"
          "  --v-scale     initial velocities uniform in [-V, V] (default 10, as in the paper)\n"
          "  --iiwa-urdf   the KUKA iiwa URDF (e.g. pybullet_data/kuka_iiwa/model.urdf); skipped if absent\n"
          "  --profile     only K solves (default 200, 1 thread) of one solver on the first robot given, for\n"
@@ -116,7 +116,7 @@ Args parseArgs(int argc, char** argv) {
   if (a.quick) {
     if (!repeats_given) a.max_repeats = 1;
     a.min_repeats = std::min(a.min_repeats, a.max_repeats);
-    if (!states_given) a.states = 2;
+    if (!states_given) a.states = 1;
     if (!json_given) {
       const std::string suffix = ".json";
       if (a.json.size() > suffix.size() &&

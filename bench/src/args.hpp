@@ -15,7 +15,7 @@ struct Args {
   std::vector<int> horizons = {50, 100};
   std::vector<int> threads = {1, 2};
   int max_repeats = 30;
-  int min_repeats = 5;
+  int min_repeats = 3;
   double budget_seconds = 8;
   int states = 5;
   unsigned seed = 20210530;

@@ -75,8 +75,8 @@ Cell runCell(const Case& c, const std::vector<InitialState>& states, int N, int 
       rec.add(repeat, s, res.time_ms, res.iterations, res.cost, res.converged, res.stop,
               res.converged ? "converged" : "not_converged");
   };
-  auto round = [&](int repeat, bool record) {
-    for (int s = 0; s < S; ++s) {
+  auto round = [&](int repeat, bool record, int states_in_round) {
+    for (int s = 0; s < states_in_round; ++s) {
       runKido(kido_ls, cell.records[0], repeat, s, record);
       runKido(kido_full, cell.records[1], repeat, s, record);
       for (std::size_t k = 0; k < croc.size(); ++k) runCroc(*croc[k], cell.records[2 + k], repeat, s, record);
@@ -91,18 +91,19 @@ Cell runCell(const Case& c, const std::vector<InitialState>& states, int N, int 
     floor.sample(settings.floor_batches, 50);
   };
 
-  if (settings.warmup) round(-1, false);
+  // Warm-up (untimed): every solver once from the first state (allocations, caches, OpenMP pool).
+  if (settings.warmup) round(-1, false, 1);
   // First timed repeat decides how many fit into the budget.
   sampleFloor();
   const auto t0 = Clock::now();
-  round(0, true);
+  round(0, true, S);
   const double round_s = millisecondsSince(t0) / 1e3;
   int repeats = settings.max_repeats;
   if (round_s > 0) repeats = static_cast<int>(std::ceil(settings.budget_seconds / round_s));
   repeats = std::max(1, std::min(settings.max_repeats, std::max(settings.min_repeats, repeats)));
   for (int repeat = 1; repeat < repeats; ++repeat) {
     sampleFloor();
-    round(repeat, true);
+    round(repeat, true, S);
   }
   cell.repeats = repeats;
   cell.floor_rnea_us = floor.rnea();

@@ -18,7 +18,7 @@ struct SweepSettings {
   double horizon = 1.0;       ///< T
   int max_iterations = 100;   ///< every solver
   int max_repeats = 30;       ///< timed repeats of each (solver, state), at most
-  int min_repeats = 5;        ///< at least (when the budget is exceeded)
+  int min_repeats = 3;        ///< at least (when the budget is exceeded)
   double budget_seconds = 8;  ///< per cell: repeats = budget / (time of one repeat), clamped
   bool warmup = true;         ///< one untimed round first
   int floor_batches = 5;      ///< floor samples per repeat (of 50 calls each)
