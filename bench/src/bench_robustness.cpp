@@ -1,4 +1,4 @@
-// The paper's Fig. 2 robustness experiment (issue 3) with many trials: the 7-DOF arm problem of bench_arm
+// The paper's Fig. 2 robustness experiment (issue 3) with many trials: the benchmark's 7-DOF arm problem
 // (costs (28)/(29), T = 1 s, N = 50) from random initial states q̄ ~ U[-1, 1] (clipped into the joint
 // limits), v̄ ~ U[-10, 10], solved by kido (full Newton steps; line search; exact Hessian with line search)
 // and crocoddyl 3.2.1 FDDP and DDP. Per solver: converged / diverged / stalled, iterations and time to
@@ -52,7 +52,8 @@ constexpr double kKktTolerance = 1e-8;
 constexpr double kSimulationTolerance = 1e-6;
 /// crocoddyl's and kido's costs at the same trajectory (relative).
 constexpr double kCostTolerance = 1e-12;
-/// How many trials are cross-checked against bench_arm's CrocArm (two more crocoddyl solves each).
+/// How many trials are cross-checked against the benchmark's CrocArm (croc_arm.cpp) (two more crocoddyl
+/// solves each).
 constexpr int kCrossCheckTrials = 5;
 
 struct Args {
@@ -144,8 +145,8 @@ struct Checks {
                    kSimulationTolerance};
   Check cost{"crocoddyl cost vs kido cost at the same trajectory (relative)", 0, kCostTolerance};
   Check stop{"crocoddyl get_stop() vs |d_0 + d_1/2| from get_d() (relative)", 0, 1e-12};
-  Check crocarm{"robustness_croc vs bench_arm's CrocArm: |cost difference| (+inf if iterations differ)", 0,
-                0};
+  Check crocarm{"robustness_croc vs the benchmark's CrocArm: |cost difference| (+inf if iterations differ)",
+                0, 0};
   std::vector<Check*> all() { return {&kkt, &simulation, &cost, &stop, &crocarm}; }
 };
 
@@ -155,7 +156,7 @@ struct Experiment {
   std::shared_ptr<kido::Problem> problem;
   std::vector<std::unique_ptr<kido::Solver>> kido_solvers;
   std::vector<std::unique_ptr<bench::RobustnessCroc>> croc_solvers;
-  std::vector<std::unique_ptr<bench::CrocArm>> croc_references;  // bench_arm's, for the cross-check
+  std::vector<std::unique_ptr<bench::CrocArm>> croc_references;  // croc_arm.cpp's, for the cross-check
   std::vector<bench::SolverRun> runs;                            // kido variants first, then crocoddyl
 };
 

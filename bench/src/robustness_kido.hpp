@@ -10,8 +10,8 @@
 
 namespace bench {
 
-/// The arm problem of bench_arm: running 0.5|q - q_ref|^2 + 0.5|v|^2 + 0.5e-3|u - u_ref|^2 (times dt),
-/// terminal 0.5|q_N - q_ref|^2 + 0.5|v_N|^2.
+/// The benchmark's arm problem (bench_arm.cpp before the sweep, croc_arm.cpp): running 0.5|q - q_ref|^2 +
+/// 0.5|v|^2 + 0.5e-3|u - u_ref|^2 (times dt), terminal 0.5|q_N - q_ref|^2 + 0.5|v_N|^2.
 std::shared_ptr<kido::Problem> buildArmProblem(const std::shared_ptr<kido::Robot>& robot,
                                                const Eigen::VectorXd& q_ref, const Eigen::VectorXd& u_ref,
                                                int num_stages, double horizon);
