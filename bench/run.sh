@@ -61,6 +61,9 @@ if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCH
 
 export KIDO_BENCH_SOURCE
 
+# The Fig. 2 robustness experiment instead of the sweep: bash bench/run.sh --robustness [bench_robustness args]
+if [[ "${1:-}" == "--robustness" ]]; then shift; exec "$BUILD/bench_robustness" "$@"; fi
+
 # The paper's KUKA iiwa, if pybullet's data package is there (a later --iiwa-urdf overrides this).
 EXTRA=()
 IIWA_DIR="$("$VENV/bin/python" -c 'import pybullet_data; print(pybullet_data.getDataPath())' 2>/dev/null || true)"
@@ -84,5 +87,9 @@ status=0
 "$BUILD/bench_sweep" "${EXTRA[@]}" "$@" || status=$?
 if [[ "$PLOT" == 1 && -f "$JSON" && ( "$status" == 0 || "$status" == 1 ) ]]; then
   "$VENV/bin/python" "$ROOT/bench/plot_sweep.py" "$JSON" || echo "bench/run.sh: plotting failed" >&2
+fi
+# --quick also runs the robustness experiment's quick mode (5 trials, correctness checks only).
+if [[ " $* " == *" --quick "* ]]; then
+  "$BUILD/bench_robustness" --quick --json "$BUILD/bench_robustness_quick.json" || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }
 fi
 exit "$status"
