@@ -48,8 +48,11 @@ constexpr double kHorizon = 1.0;
 constexpr int kStages = 50;
 constexpr double kVelocityScale = 10.0;
 constexpr double kKktTolerance = 1e-8;
-/// Converged kido trajectories against pinocchio::aba + explicit Euler (inf-norm over q, v).
-constexpr double kSimulationTolerance = 1e-6;
+/// Converged kido trajectories against pinocchio::aba + explicit Euler driven by their torques: the
+/// one-step defect must stay within its bound from the KKT error (ratio <= 1, robustness_checks.hpp); the
+/// open-loop rollout amplifies those <= 1e-8 residuals through the dynamics, so it only guards against
+/// gross disagreement.
+constexpr double kRolloutTolerance = 1e-4;
 /// crocoddyl's and kido's costs at the same trajectory (relative).
 constexpr double kCostTolerance = 1e-12;
 /// How many trials are cross-checked against the benchmark's CrocArm (croc_arm.cpp) (two more crocoddyl
@@ -141,13 +144,15 @@ struct Check {
 
 struct Checks {
   Check kkt{"converged kido trials: final KKT error <= 1e-8", 0, kKktTolerance};
-  Check simulation{"converged kido trials: |(q, v) - aba explicit-Euler rollout of u|_inf", 0,
-                   kSimulationTolerance};
+  Check one_step{"converged kido trials: aba explicit-Euler one-step defect / its bound from the KKT error",
+                 0, 1.0};
+  Check rollout{"converged kido trials: |(q, v) - aba explicit-Euler rollout of u|_inf", 0,
+                kRolloutTolerance};
   Check cost{"crocoddyl cost vs kido cost at the same trajectory (relative)", 0, kCostTolerance};
   Check stop{"crocoddyl get_stop() vs |d_0 + d_1/2| from get_d() (relative)", 0, 1e-12};
   Check crocarm{"robustness_croc vs the benchmark's CrocArm: |cost difference| (+inf if iterations differ)",
                 0, 0};
-  std::vector<Check*> all() { return {&kkt, &simulation, &cost, &stop, &crocarm}; }
+  std::vector<Check*> all() { return {&kkt, &one_step, &rollout, &cost, &stop, &crocarm}; }
 };
 
 struct Experiment {
@@ -210,13 +215,16 @@ Experiment setUp(const Args& args) {
   return e;
 }
 
-void checkKidoTrial(const Experiment& e, const kido::Solver& solver, const bench::TrialRecord& t,
-                    Checks& checks) {
+void checkKidoTrial(const Experiment& e, const kido::Solver& solver, bench::TrialRecord& t, Checks& checks) {
   if (t.outcome != bench::Outcome::Converged) return;
   const double kkt = std::max(t.final_measure, t.history.back().measure);
   checks.kkt.add(kkt, kkt <= kKktTolerance);
-  const double sim = bench::simulationMismatch(e.robot->model(), solver.solution(), e.problem->timeStep());
-  checks.simulation.add(sim, sim <= kSimulationTolerance);
+  const bench::DynamicsConsistency d =
+      bench::dynamicsConsistency(e.robot->model(), solver.solution(), e.problem->timeStep(), kkt);
+  t.rollout_drift = d.rollout;
+  t.one_step_defect = d.one_step;
+  checks.one_step.add(d.one_step_ratio, d.one_step_ratio <= 1.0);
+  checks.rollout.add(d.rollout, d.rollout <= kRolloutTolerance);
 }
 
 /// crocoddyl's cost against kido's at two trajectories: kido's initial guess (q̄, v̄, u = 0; kido's

@@ -10,10 +10,17 @@
 
 namespace bench {
 
-/// Simulates kido's torques u_i from (q_0, v_0) with pinocchio::aba and explicit Euler,
-/// q+ = q ⊕ dt v, v+ = v + dt aba(q, v, u), and returns the largest |q_sim - q_i|, |v_sim - v_i| (inf-norm)
-/// over the horizon.
-double simulationMismatch(const pinocchio::Model& model, const kido::Solution& solution, double dt);
+/// kido's trajectory against pinocchio's forward dynamics driven by kido's torques u_i, explicit Euler
+/// q+ = q ⊕ dt v, v+ = v + dt aba(q, v, u) (inf-norms over q and v, maxima over the stages).
+struct DynamicsConsistency {
+  double rollout = 0;   ///< |(q_sim, v_sim) - (q_i, v_i)|: one open-loop simulation from (q_0, v_0)
+  double one_step = 0;  ///< |Euler step from (q_i, v_i, u_i) - (q_{i+1}, v_{i+1})|: one step per stage
+  /// max over i of one-step defect_i / ((1 + |M(q_i)^-1|_2) kkt + 1e-12): at most 1 whenever the trajectory
+  /// satisfies (2)-(4) to within the KKT error `kkt`, since defect_i <= |(4)| + |M^-1| |Δτ (ID - u)|.
+  double one_step_ratio = 0;
+};
+DynamicsConsistency dynamicsConsistency(const pinocchio::Model& model, const kido::Solution& solution,
+                                        double dt, double kkt);
 
 /// Largest relative difference, over a crocoddyl run's iterations, between solver.get_stop() and
 /// |d_0 + d_1 / 2| from solver.get_d(): zero if crocoddyl's stop is the expected full-step decrease.

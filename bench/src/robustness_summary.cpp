@@ -87,6 +87,8 @@ std::string jsonTrial(const TrialRecord& t) {
     << ", \"final_measure\": " << jsonNumber(t.final_measure)
     << ", \"initial_cost\": " << jsonNumber(t.initial_cost)
     << ", \"final_cost\": " << jsonNumber(t.final_cost)
+    << ", \"rollout_drift\": " << jsonNumber(t.rollout_drift)
+    << ", \"one_step_defect\": " << jsonNumber(t.one_step_defect)
     << ",\n       \"history\": {\"iteration\": " << column(h, [](const auto& r) { return r.iteration; })
     << ", \"measure\": " << column(h, [](const auto& r) { return r.measure; })
     << ", \"cost\": " << column(h, [](const auto& r) { return r.cost; })

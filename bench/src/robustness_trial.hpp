@@ -4,6 +4,7 @@
 // measure. Free of pinocchio and crocoddyl headers.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,8 @@ struct TrialRecord {
   double time_ms = 0;  ///< wall time of the solve call
   double final_measure = 0;
   double initial_cost = 0, final_cost = 0;
+  /// Converged kido trials: robustness_checks.hpp's DynamicsConsistency of the solution; NaN otherwise.
+  double rollout_drift = NAN, one_step_defect = NAN;
   std::vector<IterationRecord> history;
 };
 
