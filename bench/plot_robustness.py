@@ -5,9 +5,9 @@ kido's panels show its KKT error (l2 norm of the KKT residual); crocoddyl's show
 (|d_0 + d_1/2|, the expected cost decrease of a full step, compared with th_stop). The two are different
 quantities (the paper makes the same caveat): compare shapes and outcomes, not levels.
 
-Usage: .venv/bin/python bench/plot_robustness.py [JSON] [--out DIR]
-  JSON defaults to build/bench/bench_robustness.json; writes DIR/robustness_fig2.png (all panels) and
-  DIR/robustness_<solver>.png (one per solver); DIR defaults to bench/figures.
+Usage: .venv/bin/python bench/plot_robustness.py [JSON] [--out DIR] [--each]
+  JSON defaults to build/bench/bench_robustness.json; writes DIR/robustness_fig2.png (all panels) and, with
+  --each, DIR/robustness_<solver>.png (one per solver); DIR defaults to bench/figures.
 """
 
 import argparse
@@ -104,10 +104,12 @@ def main():
         "json", nargs="?", default=ROOT / "build" / "bench" / "bench_robustness.json", type=Path
     )
     parser.add_argument("--out", default=ROOT / "bench" / "figures", type=Path)
+    parser.add_argument("--each", action="store_true", help="also one PNG per solver")
     args = parser.parse_args()
     data = json.loads(args.json.read_text())
     args.out.mkdir(parents=True, exist_ok=True)
-    for path in plot_all(data, args.out) + plot_each(data, args.out):
+    paths = plot_all(data, args.out) + (plot_each(data, args.out) if args.each else [])
+    for path in paths:
         print(f"wrote {path}")
 
 
