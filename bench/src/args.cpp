@@ -36,7 +36,9 @@ std::vector<T> parseList(const std::string& text, Parse parse) {
          "          [--max-iterations M] [--v-scale V] [--robots-dir DIR] [--iiwa-urdf PATH]\n"
          "          [--profile kido|kido-noLS|fddp|ddp|intro --robots R [--profile-N N] [--profile-solves "
          "K]]\n"
-         "  --quick       1 repeat, no warm-up, 1 initial state: correctness checks for every robot, exit\n"
+         "  --quick       1 repeat, no warm-up, 1 initial state, cells at N = 50 only (checks at 50 and "
+         "100):\n"
+         "                correctness checks for every robot, exit\n"
          "                status 1 if one fails (timings printed but meaningless)\n"
          "  --repeats     timed repeats per (solver, state), at most (default 30); --budget: seconds per "
          "cell\n"
@@ -55,7 +57,7 @@ Args parseArgs(int argc, char** argv) {
   a.json = KIDO_BENCH_DEFAULT_JSON;
   a.robots_dir = KIDO_BENCH_ERD_ROBOTS_DIR;
   a.iiwa_urdf = KIDO_BENCH_IIWA_URDF;
-  bool json_given = false, repeats_given = false, states_given = false;
+  bool json_given = false, repeats_given = false, states_given = false, horizons_given = false;
   auto toInt = [](const std::string& s) { return std::stoi(s); };
   auto toString = [](const std::string& s) { return s; };
   try {
@@ -74,6 +76,7 @@ Args parseArgs(int argc, char** argv) {
         a.robots = parseList<std::string>(value(), toString);
       } else if (s == "--horizons") {
         a.horizons = parseList<int>(value(), toInt);
+        horizons_given = true;
       } else if (s == "--threads") {
         a.threads = parseList<int>(value(), toInt);
       } else if (s == "--repeats") {
@@ -113,10 +116,12 @@ Args parseArgs(int argc, char** argv) {
     std::cerr << "bad number in the arguments\n";
     usage(argv[0], 2);
   }
+  if (horizons_given) a.check_horizons = a.horizons;
   if (a.quick) {
     if (!repeats_given) a.max_repeats = 1;
     a.min_repeats = std::min(a.min_repeats, a.max_repeats);
     if (!states_given) a.states = 1;
+    if (!horizons_given) a.horizons = {50};  // the checks still cover N = 50 and 100
     if (!json_given) {
       const std::string suffix = ".json";
       if (a.json.size() > suffix.size() &&

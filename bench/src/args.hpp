@@ -12,7 +12,8 @@ struct Args {
   std::string robots_dir;  ///< example-robot-data's robots/ directory
   std::string iiwa_urdf;   ///< optional
   std::vector<std::string> robots = {"panda", "iiwa", "baxter", "talos"};
-  std::vector<int> horizons = {50, 100};
+  std::vector<int> horizons = {50, 100};        ///< of the timed cells
+  std::vector<int> check_horizons = {50, 100};  ///< of the per-robot correctness checks
   std::vector<int> threads = {1, 2};
   int max_repeats = 30;
   int min_repeats = 3;

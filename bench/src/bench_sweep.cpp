@@ -2,6 +2,7 @@
 // and Intro (crocoddyl's inverse-dynamics formulation) on fixed-base robots of 7, 14 and 32 DOF, N = 50/100,
 // 1/2 threads, with the dynamics floor N·(t_RNEA + t_dRNEA) of each robot; correctness checks per robot.
 // Table on stdout, JSON file (plotted by bench/plot_sweep.py). Usage: bench_sweep --help.
+#include <Eigen/Core>
 #include <crocoddyl/config.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -30,6 +31,12 @@ int main(int argc, char** argv) {
   using namespace bench;
   const Args args = parseArgs(argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress visible when piped to a file
+  // Eigen built with OpenMP (kido links it) runs large matrix products (m·n·k above ~1e5, i.e. the 32-DOF
+  // Riccati and crocoddyl backward-pass products) on omp_get_max_threads() threads, behind the solvers'
+  // thread settings: "1 thread" would use 2, and under load the hidden team's barriers cost 10x. Pin it to
+  // one thread, so the thread count of a cell is the solvers' own (stage-parallel) threads. Eigen's
+  // setting is a function-local static of an inline function, shared with libkido and libcrocoddyl.
+  Eigen::setNbThreads(1);
 
   RunInfo info;
   info.mode = args.quick ? "quick" : "full";
@@ -44,6 +51,7 @@ int main(int argc, char** argv) {
   info.crocoddyl_version = CROCODDYL_VERSION;
   info.compiler = __VERSION__;
   info.build_flags = KIDO_BENCH_BUILD_FLAGS;
+  info.eigen_threads = Eigen::nbThreads();
   info.horizons = args.horizons;
   info.threads = args.threads;
   info.states = args.states;
@@ -97,7 +105,7 @@ int main(int argc, char** argv) {
   // --- correctness checks per case (cheap; before the timings) ----------------------------------
   std::vector<CaseChecks> case_checks;
   for (const CaseEntry& e : entries) {
-    case_checks.push_back(runCaseChecks(*e.c, e.states.front(), args.horizons, settings));
+    case_checks.push_back(runCaseChecks(*e.c, e.states.front(), args.check_horizons, settings));
     printCaseChecks(case_checks.back());
   }
   std::printf("\n");

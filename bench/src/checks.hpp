@@ -37,7 +37,10 @@ struct CaseChecks {
 inline constexpr double kAbaTolerance = 1e-9;
 inline constexpr double kCostTolerance = 1e-10;  ///< relative
 inline constexpr double kStepDefectTolerance = 1e-8;
-inline constexpr double kRolloutTolerance = 1e-6;
+/// The open-loop rollout amplifies the ~1e-14 one-step defects through N steps of the (unstable) dynamics:
+/// ~1e-11 on the 7-DOF arm, ~2e-6 on the 32-DOF Talos at N = 100. This bound only catches gross errors;
+/// the one-step defect is the sharp check.
+inline constexpr double kRolloutTolerance = 1e-4;
 
 CaseChecks runCaseChecks(const Case& c, const InitialState& state, const std::vector<int>& horizons,
                          const SweepSettings& settings);

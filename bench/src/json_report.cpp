@@ -96,9 +96,10 @@ bool writeJson(const std::string& path, const RunInfo& info, const std::vector<C
      << "},\n  \"versions\": {\"kido\": " << str(info.kido_version)
      << ", \"kido_source\": " << str(info.kido_source) << ", \"pinocchio\": " << str(info.pinocchio_version)
      << ", \"crocoddyl\": " << str(info.crocoddyl_version) << ", \"compiler\": " << str(info.compiler)
-     << ", \"build_flags\": " << str(info.build_flags) << "},\n  \"settings\": {\"T\": " << num(s.horizon)
-     << ", \"horizons\": " << numbers(info.horizons) << ", \"threads\": " << numbers(info.threads)
-     << ", \"states\": " << info.states << ", \"v_scale\": " << num(info.v_scale) << ", \"seed\": " << s.seed
+     << ", \"build_flags\": " << str(info.build_flags) << ", \"eigen_nb_threads\": " << info.eigen_threads
+     << "},\n  \"settings\": {\"T\": " << num(s.horizon) << ", \"horizons\": " << numbers(info.horizons)
+     << ", \"threads\": " << numbers(info.threads) << ", \"states\": " << info.states
+     << ", \"v_scale\": " << num(info.v_scale) << ", \"seed\": " << s.seed
      << ", \"max_iterations\": " << s.max_iterations << ", \"min_repeats\": " << s.min_repeats
      << ", \"max_repeats\": " << s.max_repeats << ", \"budget_seconds_per_cell\": " << num(s.budget_seconds)
      << ", \"warmup\": " << boolean(s.warmup) << ", \"kido_kkt_tolerance\": 1e-8"

@@ -22,11 +22,11 @@ void printHeader(const RunInfo& info) {
       "(inverse dynamics)\n"
       "machine   : %s, %d logical CPUs\n"
       "versions  : kido %s, pinocchio %s (headers), crocoddyl %s (headers), compiler %s\n"
-      "build     : %s\nkido src  : %s\nload avg  : %s (1/5/15 min, at start)\n"
+      "build     : %s; Eigen GEMM threads %d\nkido src  : %s\nload avg  : %s (1/5/15 min, at start)\n"
       "mode      : %s; T = %g s; %d initial states (q0 in [-1, 1] clipped to the limits, v0 in [%g, %g]), "
       "seed %u;\n            repeats per cell: %d-%d within a budget of %g s; max %d iterations\n",
       info.cpu.c_str(), info.logical_cpus, info.kido_version.c_str(), info.pinocchio_version.c_str(),
-      info.crocoddyl_version.c_str(), info.compiler.c_str(), info.build_flags.c_str(),
+      info.crocoddyl_version.c_str(), info.compiler.c_str(), info.build_flags.c_str(), info.eigen_threads,
       info.kido_source.c_str(), info.load_start.c_str(), info.mode.c_str(), info.settings.horizon,
       info.states, -info.v_scale, info.v_scale, info.settings.seed, info.settings.min_repeats,
       info.settings.max_repeats, info.settings.budget_seconds, info.settings.max_iterations);

@@ -14,6 +14,7 @@ struct RunInfo {
   int logical_cpus = 0;
   std::string load_start, load_end;
   std::string kido_version, kido_source, pinocchio_version, crocoddyl_version, compiler, build_flags;
+  int eigen_threads = 0;  ///< Eigen::nbThreads() (its own OpenMP GEMM parallelism; pinned to 1)
   std::vector<int> horizons, threads;
   int states = 0;
   double v_scale = 0;
