@@ -20,6 +20,18 @@ using ConstMapMatrix = Eigen::Map<const Eigen::Matrix<double, R, C>>;
 template <int R, int C>
 using ConstMapBlock = Eigen::Map<const Eigen::Matrix<double, R, C>, 0, Eigen::OuterStride<>>;
 
+/// a * b for the stage kernels. At compile-time sizes a coefficient-wise (lazy) product: Eigen's default
+/// would pack the operands for its blocked GEMM kernel once rows + cols + depth > 20, which at these sizes
+/// costs more than the product itself (callgrind: 40% of the Riccati step at nv = 7). At run-time sizes
+/// (large robots) the blocked kernel pays.
+template <int NV, typename A, typename B>
+auto product(const A& a, const B& b) {
+  if constexpr (NV == Eigen::Dynamic)
+    return a * b;
+  else
+    return a.lazyProduct(b);
+}
+
 /// Calls f(std::integral_constant<int, NV>{}) with NV = nv for the instantiated sizes, else Eigen::Dynamic.
 template <typename F>
 decltype(auto) dispatchNv(int nv, F&& f) {

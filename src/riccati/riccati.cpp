@@ -10,6 +10,7 @@ namespace {
 
 using internal::ConstMapMatrix;
 using internal::MapMatrix;
+using internal::product;
 using internal::times;
 
 // Cholesky factorisation of Q_ww in place (lower triangle). Plain loops: with a compile-time size they are
@@ -31,15 +32,19 @@ bool choleskyInPlace(M& A, Eigen::Index n) {
   return true;
 }
 
-/// Solves L X = B in place, L in the lower triangle of `factor`.
-template <typename L, typename Rhs>
-void forwardSubstitution(const L& factor, Rhs& B, Eigen::Index n) {
-  for (Eigen::Index c = 0; c < B.cols(); ++c)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double s = B(i, c);
-      for (Eigen::Index k = 0; k < i; ++k) s -= factor(i, k) * B(k, c);
-      B(i, c) = s / factor(i, i);
+/// Linv = L^{-1} for L in the lower triangle of `factor`, by forward substitution on the identity; column c
+/// of L^{-1} is zero above row c, so each column's substitution starts there.
+template <typename L, typename Out>
+void invertLower(const L& factor, Out& Linv, Eigen::Index n) {
+  Linv.setZero();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    Linv(c, c) = 1.0 / factor(c, c);
+    for (Eigen::Index i = c + 1; i < n; ++i) {
+      double s = 0;
+      for (Eigen::Index k = c; k < i; ++k) s -= factor(i, k) * Linv(k, c);
+      Linv(i, c) = s / factor(i, i);
     }
+  }
 }
 
 /// One backward step; NV is nv at compile time or Eigen::Dynamic. Returns false if Q_ww is not positive
@@ -56,14 +61,14 @@ bool backwardStepImpl(int nv, double dt, const LQStage& s, const RiccatiFactor& 
   MapMatrix<NX, NX> P(f.P.data(), 2 * n, 2 * n), Qxx(f.Qxx.data(), 2 * n, 2 * n);
   MapMatrix<NX, 1> p(f.p.data(), 2 * n), qx(f.qx.data(), 2 * n), c(f.c.data(), 2 * n);
   MapMatrix<NX, NV> Qxw(f.Qxw.data(), 2 * n, n);
-  MapMatrix<NV, NX> K(f.K.data(), n, 2 * n), Z(f.Z.data(), n, 2 * n);
+  MapMatrix<NV, NX> Z(f.Z.data(), n, 2 * n);
   MapMatrix<NV, NV> Qww(f.Qww.data(), n, n), Linv(f.Linv.data(), n, n);
   MapMatrix<NV, 1> k(f.k.data(), n), qw(f.qw.data(), n), z(f.z.data(), n);
   auto block = [n](auto& M, int r, int col) { return M.template block<NV, NV>(r * n, col * n, n, n); };
   const auto Pqq = block(Pn, 0, 0), Pqv = block(Pn, 0, 1), Pvq = block(Pn, 1, 0), Pvv = block(Pn, 1, 1);
 
   // c = P b + p: the affine part of the next value function seen through the dynamics.
-  c.noalias() = Pn * b;
+  c.noalias() = product<NV>(Pn, b);
   c += pn;
   const auto cq = c.template segment<NV>(0, n), cv = c.template segment<NV>(n, n);
 
@@ -86,20 +91,52 @@ bool backwardStepImpl(int nv, double dt, const LQStage& s, const RiccatiFactor& 
   qw = h.template segment<NV>(2 * n, n) + dt * cv;
 
   // With Q_ww = L L^T and Z = L^{-1} Q_wx, z = L^{-1} q_w: P = Q_xx - Z^T Z (a symmetric rank-n update,
-  // half the work of Q_xx + Q_xw K), p = q_x - Z^T z, K = -L^{-T} Z, k = -L^{-T} z.
+  // half the work of Q_xx + Q_xw K), p = q_x - Z^T z, k = -L^{-T} z. The gain K = -L^{-T} Z is not formed:
+  // the forward pass applies it as -L^{-T} (Z x), two matrix-vector products instead of a matrix product.
   if (!choleskyInPlace(Qww, n)) return false;
   // L^{-1} explicitly: then every solve is a fixed-size matrix product (vectorised), not a substitution.
-  Linv.setIdentity();
-  forwardSubstitution(Qww, Linv, n);
-  Z.noalias() = Linv * Qxw.transpose();
+  invertLower(Qww, Linv, n);
+  Z.noalias() = product<NV>(Linv, Qxw.transpose());
   z.noalias() = Linv * qw;
-  P = Qxx;
-  P.noalias() -= Z.transpose() * Z;
+  // P is symmetric: its (q, q), (q, v) and (v, v) blocks are formed, (v, q) mirrored.
+  const auto Zq = Z.template leftCols<NV>(n), Zv = Z.template rightCols<NV>(n);
+  block(P, 0, 0) = block(Qxx, 0, 0);
+  block(P, 0, 0).noalias() -= product<NV>(Zq.transpose(), Zq);
+  block(P, 0, 1) = block(Qxx, 0, 1);
+  block(P, 0, 1).noalias() -= product<NV>(Zq.transpose(), Zv);
+  block(P, 1, 1) = block(Qxx, 1, 1);
+  block(P, 1, 1).noalias() -= product<NV>(Zv.transpose(), Zv);
+  block(P, 1, 0) = block(P, 0, 1).transpose();
   p = qx;
-  p.noalias() -= Z.transpose() * z;
-  K.noalias() = -(Linv.transpose() * Z);
+  p.noalias() -= product<NV>(Z.transpose(), z);
   k.noalias() = -(Linv.transpose() * z);
   return true;
+}
+
+/// One forward step: w_i = k_i - L^{-T} (Z x_i) (= K x_i + k), the costate π_i = P_i x_i + p_i and
+/// x_{i+1} = A x_i + B w_i + b_i with A, B of (18) written out.
+template <int NV>
+void forwardStepImpl(int nv, double dt, const RiccatiFactor& f, const LQStage& s, const Eigen::VectorXd& x,
+                     Eigen::VectorXd& Zx_storage, Eigen::VectorXd& w, Eigen::VectorXd& costate,
+                     Eigen::VectorXd& x_next) {
+  const int n = NV == Eigen::Dynamic ? nv : NV;
+  constexpr int NX = times(2, NV);
+  const ConstMapMatrix<NX, 1> xi(x.data(), 2 * n), b(s.b.data(), 2 * n), p(f.p.data(), 2 * n);
+  const ConstMapMatrix<NX, NX> P(f.P.data(), 2 * n, 2 * n);
+  const ConstMapMatrix<NV, NX> Z(f.Z.data(), n, 2 * n);
+  const ConstMapMatrix<NV, NV> Linv(f.Linv.data(), n, n);
+  const ConstMapMatrix<NV, 1> k(f.k.data(), n);
+  MapMatrix<NV, 1> wi(w.data(), n);
+  MapMatrix<NX, 1> pi(costate.data(), 2 * n), xn(x_next.data(), 2 * n);
+  MapMatrix<NV, 1> Zx(Zx_storage.data(), n);
+  Zx.noalias() = product<NV>(Z, xi);
+  wi = k;
+  wi.noalias() -= product<NV>(Linv.transpose(), Zx);
+  pi = p;
+  pi.noalias() += product<NV>(P, xi);
+  const auto xq = xi.template segment<NV>(0, n), xv = xi.template segment<NV>(n, n);
+  xn.template segment<NV>(0, n) = xq + dt * xv + b.template segment<NV>(0, n);
+  xn.template segment<NV>(n, n) = xv + dt * wi + b.template segment<NV>(n, n);
 }
 
 }  // namespace
@@ -130,7 +167,8 @@ RiccatiRecursion::RiccatiRecursion(int n, int num_stages, double dt)
       stages_(num_stages, LQStage(n)),
       factors_(num_stages + 1, RiccatiFactor(n)),
       H_N_(Eigen::MatrixXd::Zero(2 * n, 2 * n)),
-      h_N_(Eigen::VectorXd::Zero(2 * n)) {}
+      h_N_(Eigen::VectorXd::Zero(2 * n)),
+      forward_scratch_(Eigen::VectorXd::Zero(n)) {}
 
 int RiccatiRecursion::backward() {
   const int N = numStages();
@@ -140,6 +178,10 @@ int RiccatiRecursion::backward() {
     backwardStep(stages_[i], factors_[i + 1], factors_[i]);
     if (!factors_[i].Qww_positive_definite) return i;
   }
+  // The one gain users read (the MPC feedback at the current state): K_0 = -L_0^{-T} Z_0.
+  RiccatiFactor& f0 = factors_[0];
+  f0.K.noalias() = f0.Linv.transpose() * f0.Z;
+  f0.K = -f0.K;
   return -1;
 }
 
@@ -149,20 +191,14 @@ void RiccatiRecursion::backwardStep(const LQStage& s, const RiccatiFactor& next,
 }
 
 void RiccatiRecursion::forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x,
-                               std::vector<Eigen::VectorXd>& w, std::vector<Eigen::VectorXd>& costate) const {
-  const int n = n_;
+                               std::vector<Eigen::VectorXd>& w, std::vector<Eigen::VectorXd>& costate) {
   const int N = numStages();
   x[0] = x0;
-  for (int i = 0; i < N; ++i) {
-    const RiccatiFactor& f = factors_[i];
-    w[i] = f.k;
-    w[i].noalias() += f.K * x[i];
-    costate[i] = f.p;
-    costate[i].noalias() += f.P * x[i];
-    // x_{i+1} = A x_i + B w_i + b_i
-    x[i + 1].head(n) = x[i].head(n) + dt_ * x[i].tail(n) + stages_[i].b.head(n);
-    x[i + 1].tail(n) = x[i].tail(n) + dt_ * w[i] + stages_[i].b.tail(n);
-  }
+  internal::dispatchNv(n_, [&](auto nv) {
+    for (int i = 0; i < N; ++i)
+      forwardStepImpl<decltype(nv)::value>(n_, dt_, factors_[i], stages_[i], x[i], forward_scratch_, w[i],
+                                           costate[i], x[i + 1]);
+  });
   costate[N] = factors_[N].p;
   costate[N].noalias() += factors_[N].P * x[N];
 }

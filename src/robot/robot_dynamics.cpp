@@ -25,6 +25,14 @@ void Robot::rneaDerivatives(RobotData& data, const ConstVectorRef& q, const Cons
       data.pin.M.transpose().triangularView<Eigen::StrictlyLower>();
 }
 
+void Robot::rneaDerivatives(RobotData& data, const ConstVectorRef& q, const ConstVectorRef& v,
+                            const ConstVectorRef& a, Matrix& dID) const {
+  const int n = model_->nv;
+  auto M = dID.rightCols(n);
+  pinocchio::computeRNEADerivatives(*model_, data.pin, q, v, a, dID.leftCols(n), dID.middleCols(n, n), M);
+  M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+}
+
 void Robot::addInverseDynamicsHessian(RobotData& data, const ConstVectorRef& q, const ConstVectorRef& v,
                                       const ConstVectorRef& a, const ConstVectorRef& w, MatrixRef H) const {
   auto& d = data.pin;

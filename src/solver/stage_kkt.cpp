@@ -25,24 +25,46 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
   Lv = Vector::Zero(n);
   La = Vector::Zero(terminal ? 0 : n);
   Lu = Vector::Zero(terminal ? 0 : n);
-  HuuD = Matrix::Zero(n, 3 * n);
+  condensing_factor = Matrix::Zero(3 * n, n);
   gu_plus_Huu_e = Vector::Zero(n);
   beta_dt = Vector::Zero(n);
 }
 
 namespace {
 
-double evaluateCosts(const std::vector<CostPtr>& terms, const Robot& robot, const StagePoint& x, double scale,
-                     StageKKTData& data) {
-  if (data.needs_kinematics) robot.computeKinematicsAndJacobians(data.robot, x.q);
+/// Zeroes what the costs accumulate into. Each cost writes only its own variable's diagonal block of H, so
+/// only those are cleared (the full 4n x 4n Hessian is 16 blocks), unless the exact inverse-dynamics
+/// Hessian has filled the coupled (q, v, a) block since.
+void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
   data.g.setZero();
-  data.H.setZero();
+  if (data.hessian_coupled) {
+    data.H.setZero();
+    data.hessian_coupled = false;
+    return;
+  }
+  for (int k = 0; k < num_variables; ++k) data.H.block(k * n, k * n, n, n).setZero();
+}
+
+double evaluateCosts(const std::vector<CostPtr>& terms, const Robot& robot, const StagePoint& x, double scale,
+                     int num_variables, StageKKTData& data) {
+  if (data.needs_kinematics) robot.computeKinematicsAndJacobians(data.robot, x.q);
+  resetCostDerivatives(robot.nv(), num_variables, data);
   double cost = 0;
   for (std::size_t k = 0; k < terms.size(); ++k) {
     cost += terms[k]->calc(*data.costs[k], robot, data.robot, x);
     terms[k]->calcDiff(*data.costs[k], robot, data.robot, x, scale, data.g, data.H);
   }
   return scale * cost;
+}
+
+/// true if the n x n block is diagonal with entries >= 0 (every torque cost so far: then its square root
+/// exists and the condensed Hessian is a Gram matrix).
+template <typename M>
+bool isNonNegativeDiagonal(const M& A, int n) {
+  for (int c = 0; c < n; ++c)
+    for (int r = 0; r < n; ++r)
+      if (r == c ? !(A(r, c) >= 0) : A(r, c) != 0) return false;
+  return true;
 }
 
 /// (9)–(11) and the condensing (21)–(22) of stage i, on fixed-size views when nv allows.
@@ -53,6 +75,7 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
   using internal::ConstMapBlock;
   using internal::ConstMapMatrix;
   using internal::MapMatrix;
+  using internal::product;
   constexpr int NZ = internal::times(3, NV);
   const int ld = 4 * n;  // leading dimension of the stage Hessian over (q, v, a, u)
   const ConstMapMatrix<NV, NZ> D(data.dID.data(), n, 3 * n);
@@ -64,17 +87,18 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
   const ConstMapBlock<NV, NV> Huu(data.H.data() + 3 * n * ld + 3 * n, n, n, Eigen::OuterStride<>(ld));
   MapMatrix<NV, 1> Lq(data.Lq.data(), n), Lv(data.Lv.data(), n), La(data.La.data(), n), Lu(data.Lu.data(), n),
       gu_plus_Huu_e(data.gu_plus_Huu_e.data(), n);
-  MapMatrix<NV, NZ> HuuD(data.HuuD.data(), n, 3 * n);
   MapMatrix<NZ, NZ> Q(lq.H.data(), 3 * n, 3 * n);
   MapMatrix<NZ, 1> h(lq.h.data(), 3 * n);
   auto cols = [n](const auto& M, int k) { return M.template middleCols<NV>(k * n, n); };
+  auto rows = [n](const auto& M, int k) { return M.template middleRows<NV>(k * n, n); };
+  auto block = [n](auto& M, int r, int c) { return M.template block<NV, NV>(r * n, c * n, n, n); };
 
   // (9)–(11) with δ's Jacobians ±I (Euclidean tangent). β enters through ID_z^T β Δτ.
-  Lq.noalias() = dt * (cols(D, 0).transpose() * beta);
+  Lq.noalias() = dt * product<NV>(cols(D, 0).transpose(), beta);
   Lq += gq + lambda_next - lambda;
-  Lv.noalias() = dt * (cols(D, 1).transpose() * beta);
+  Lv.noalias() = dt * product<NV>(cols(D, 1).transpose(), beta);
   Lv += gv + dt * lambda_next + gamma_next - gamma;
-  La.noalias() = dt * (cols(D, 2).transpose() * beta);
+  La.noalias() = dt * product<NV>(cols(D, 2).transpose(), beta);
   La += ga + dt * gamma_next;
   Lu = gu - dt * beta;
 
@@ -82,18 +106,58 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
   // z in (q, v, a): only ID_ỹ^T L_uu ID_ỹ and ID_ỹ^T (L_u + L_uu (ID - u)) remain. Solving for the new
   // multipliers (not increments) drops the multiplier terms: β cancels between L_z and ID_z^T L_u, and
   // λ, γ are unknowns. ID_ỹ^T L_uu ID_ỹ is symmetric: the upper blocks are formed, then mirrored.
-  HuuD.noalias() = Huu * D;
+  if (isNonNegativeDiagonal(Huu, n)) {
+    // L_uu = W diagonal: ID_ỹ^T W ID_ỹ = S^T S with S = W^{1/2} ID_ỹ, stored transposed (3n x n) so each
+    // block product runs down contiguous columns.
+    MapMatrix<NZ, NV> St(data.condensing_factor.data(), 3 * n, n);
+    St.noalias() = D.transpose() * Huu.diagonal().cwiseSqrt().asDiagonal();
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r <= c; ++r)
+        block(Q, r, c).noalias() = product<NV>(rows(St, r), rows(St, c).transpose());
+  } else {
+    MapMatrix<NV, NZ> HuuD(data.condensing_factor.data(), n, 3 * n);
+    HuuD.noalias() = product<NV>(Huu, D);
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r <= c; ++r)
+        block(Q, r, c).noalias() = product<NV>(cols(D, r).transpose(), cols(HuuD, c));
+  }
   for (int c = 0; c < 3; ++c)
-    for (int r = 0; r <= c; ++r)
-      Q.template block<NV, NV>(r * n, c * n, n, n).noalias() = cols(D, r).transpose() * cols(HuuD, c);
-  for (int c = 0; c < 3; ++c)
-    for (int r = c + 1; r < 3; ++r)
-      Q.template block<NV, NV>(r * n, c * n, n, n) = Q.template block<NV, NV>(c * n, r * n, n, n).transpose();
-  Q += Hyy;
+    for (int r = c + 1; r < 3; ++r) block(Q, r, c) = block(Q, c, r).transpose();
+  if (data.hessian_coupled) {
+    Q += Hyy;
+  } else {  // the cost Hessian is block diagonal (each cost depends on one variable)
+    for (int k = 0; k < 3; ++k) block(Q, k, k) += Hyy.template block<NV, NV>(k * n, k * n, n, n);
+  }
   gu_plus_Huu_e = gu;
-  gu_plus_Huu_e.noalias() += Huu * e;
+  gu_plus_Huu_e.noalias() += product<NV>(Huu, e);
   h = data.g.head(3 * n);
-  h.noalias() += D.transpose() * gu_plus_Huu_e;
+  h.noalias() += product<NV>(D.transpose(), gu_plus_Huu_e);
+}
+
+/// (19) and (16) of stage i on fixed-size views.
+template <int NV>
+void expandStageImpl(int nv, double dt, const StageKKTData& data, int i, Direction& d) {
+  const int n = NV == Eigen::Dynamic ? nv : NV;
+  using internal::ConstMapBlock;
+  using internal::ConstMapMatrix;
+  using internal::MapMatrix;
+  using internal::product;
+  constexpr int NZ = internal::times(3, NV);
+  const int ld = 4 * n;
+  const ConstMapMatrix<NV, NZ> D(data.dID.data(), n, 3 * n);
+  const ConstMapBlock<NV, NV> Huu(data.H.data() + 3 * n * ld + 3 * n, n, n, Eigen::OuterStride<>(ld));
+  const ConstMapMatrix<NV, 1> e(data.id_residual.data(), n), gu(data.g.data() + 3 * n, n),
+      dq(d.dq[i].data(), n), dv(d.dv[i].data(), n), da(d.da[i].data(), n);
+  MapMatrix<NV, 1> du(d.du[i].data(), n), beta(d.beta[i].data(), n);
+  // (19): Δu = ID_q Δq + ID_v Δv + ID_a Δa + (ID - u).
+  du = e;
+  du.noalias() += product<NV>(D.template leftCols<NV>(n), dq);
+  du.noalias() += product<NV>(D.template middleCols<NV>(n, n), dv);
+  du.noalias() += product<NV>(D.template rightCols<NV>(n), da);
+  // (16): β⁺ Δτ = L_u + L_uu Δu with L_u = g_u - β Δτ, i.e. the new multiplier is (g_u + L_uu Δu) / Δτ.
+  beta = gu;
+  beta.noalias() += product<NV>(Huu, du);
+  beta /= dt;
 }
 
 void stationarityAndCondensing(int n, double dt, const Solution& s, int i, StageKKTData& data, LQStage& lq) {
@@ -110,16 +174,14 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
   const double dt = problem.timeStep();
   const Vector &q = s.q[i], &v = s.v[i], &a = s.a[i], &u = s.u[i];
 
-  robot.rneaDerivatives(data.robot, q, v, a);
-  data.dID.leftCols(n) = data.robot.pin.dtau_dq;
-  data.dID.middleCols(n, n) = data.robot.pin.dtau_dv;
-  data.dID.rightCols(n) = data.robot.pin.M;
+  robot.rneaDerivatives(data.robot, q, v, a, data.dID);
   data.id_residual = data.robot.pin.tau - u;
 
-  data.cost = evaluateCosts(problem.runningCosts(i), robot, StagePoint{q, v, a, u}, dt, data);
+  data.cost = evaluateCosts(problem.runningCosts(i), robot, StagePoint{q, v, a, u}, dt, 4, data);
   if (exact_hessian) {
     data.beta_dt = dt * s.beta[i];
     robot.addInverseDynamicsHessian(data.robot, q, v, a, data.beta_dt, data.H.topLeftCorner(3 * n, 3 * n));
+    data.hessian_coupled = true;
   }
 
   // (4): δ(q_i, q_{i+1}) + v_i Δτ and v_i - v_{i+1} + a_i Δτ.
@@ -144,7 +206,7 @@ void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& d
   const int n = robot.nv();
   const int N = problem.numStages();
   data.cost =
-      evaluateCosts(problem.terminalCosts(), robot, StagePoint{s.q[N], s.v[N], kEmpty, kEmpty}, 1.0, data);
+      evaluateCosts(problem.terminalCosts(), robot, StagePoint{s.q[N], s.v[N], kEmpty, kEmpty}, 1.0, 2, data);
   // (8) with δ_{q_N}(q_{N-1}, q_N) = -I.
   data.Lq = data.g.head(n) - s.lambda[N];
   data.Lv = data.g.tail(n) - s.gamma[N];
@@ -157,18 +219,8 @@ void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& d
 
 void expandStage(const Problem& problem, int i, const StageKKTData& data, Direction& d) {
   const int n = problem.robot().nv();
-  const double dt = problem.timeStep();
-  // (19): Δu = ID_q Δq + ID_v Δv + ID_a Δa + (ID - u).
-  d.du[i] = data.id_residual;
-  d.du[i].noalias() += data.dID.leftCols(n) * d.dq[i];
-  d.du[i].noalias() += data.dID.middleCols(n, n) * d.dv[i];
-  d.du[i].noalias() += data.dID.rightCols(n) * d.da[i];
-  // (16): β⁺ Δτ = L_u + L_uu Δu = (L_u + L_uu (ID - u)) + L_uu ID_ỹ Δỹ.
-  d.beta[i] = data.gu_plus_Huu_e;
-  d.beta[i].noalias() += data.HuuD.leftCols(n) * d.dq[i];
-  d.beta[i].noalias() += data.HuuD.middleCols(n, n) * d.dv[i];
-  d.beta[i].noalias() += data.HuuD.rightCols(n) * d.da[i];
-  d.beta[i] /= dt;
+  internal::dispatchNv(
+      n, [&](auto nv) { expandStageImpl<decltype(nv)::value>(n, problem.timeStep(), data, i, d); });
 }
 
 void initialStateResidual(const Problem& problem, const Solution& s, Vector& residual) {

@@ -24,7 +24,7 @@ struct RiccatiFactor {
   explicit RiccatiFactor(int n);
   Eigen::MatrixXd P;         ///< 2n x 2n value-function Hessian
   Eigen::VectorXd p;         ///< 2n value-function gradient
-  Eigen::MatrixXd K;         ///< n x 2n feedback gain, w = K x + k
+  Eigen::MatrixXd K;         ///< n x 2n feedback gain w = K x + k; formed for stage 0 only (see z, Z)
   Eigen::VectorXd k;         ///< n
   Eigen::MatrixXd Qxx, Qxw;  ///< 2n x 2n, 2n x n
   Eigen::VectorXd qx, qw, c;
@@ -53,7 +53,7 @@ class RiccatiRecursion {
   /// Forward pass from x_0: fills x_i (i = 0..N), w_i (i < N) and the costates π_i = P_i x_i + p_i, which
   /// are the new multipliers (λ_i, γ_i) of (3)/(4) for a Euclidean tangent space.
   void forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x, std::vector<Eigen::VectorXd>& w,
-               std::vector<Eigen::VectorXd>& costate) const;
+               std::vector<Eigen::VectorXd>& costate);
   const RiccatiFactor& factor(int i) const { return factors_[i]; }
 
  private:
@@ -64,6 +64,7 @@ class RiccatiRecursion {
   std::vector<RiccatiFactor> factors_;  // N + 1, the last one holds the terminal value function
   Eigen::MatrixXd H_N_;
   Eigen::VectorXd h_N_;
+  Eigen::VectorXd forward_scratch_;  // Z_i x_i of the forward pass
 };
 
 }  // namespace kido

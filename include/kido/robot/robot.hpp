@@ -56,6 +56,11 @@ class Robot {
   /// ID and its partial derivatives: data.pin.tau, dtau_dq, dtau_dv and M = dtau_da (full symmetric).
   void rneaDerivatives(RobotData& data, const ConstVectorRef& q, const ConstVectorRef& v,
                        const ConstVectorRef& a) const;
+  /// ID into data.pin.tau and [ID_q, ID_v, ID_a] (M full symmetric) straight into dID, n x 3n, without
+  /// pinocchio's intermediate matrices. Entries outside the kinematic tree's sparsity are never written:
+  /// zero dID once when allocating it.
+  void rneaDerivatives(RobotData& data, const ConstVectorRef& q, const ConstVectorRef& v,
+                       const ConstVectorRef& a, Matrix& dID) const;
   /// Adds sum_k w_k ∇²ID_k(q, v, a) to H, the 3n x 3n Hessian over (q, v, a) (ID is linear in a, so the
   /// (a, a) block gets nothing). Uses pinocchio's second-order RNEA derivatives.
   void addInverseDynamicsHessian(RobotData& data, const ConstVectorRef& q, const ConstVectorRef& v,

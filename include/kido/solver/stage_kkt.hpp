@@ -20,17 +20,18 @@ struct StageKKTData {
   std::vector<std::unique_ptr<CostData>> costs;
   bool needs_kinematics = false;
 
-  double cost = 0;  ///< l(y_i) Δτ, or φ(q_N, v_N) on the terminal stage
-  Vector g;         ///< cost gradient over (q, v, a, u) (terminal: (q, v)), Δτ-scaled
+  double cost = 0;               ///< l(y_i) Δτ, or φ(q_N, v_N) on the terminal stage
+  Vector g;                      ///< cost gradient over (q, v, a, u) (terminal: (q, v)), Δτ-scaled
+  bool hessian_coupled = false;  ///< H has non-zero off-diagonal blocks (exact Hessian); else block diagonal
   Matrix H;    ///< Lagrangian Hessian: Gauss-Newton cost Hessian (block diagonal, each cost depends on one
                ///< variable), plus β^T ∇²ID Δτ in the (q, v, a) block with the exact Hessian
   Matrix dID;  ///< [ID_q, ID_v, ID_a], n x 3n
-  Vector id_residual;     ///< ID(q, v, a) - u, of (2)
-  Vector state_residual;  ///< (4): (δ(q_i, q_{i+1}) + v_i Δτ, v_i - v_{i+1} + a_i Δτ)
-  Vector Lq, Lv, La, Lu;  ///< stationarity residuals (8)–(11)
-  Matrix HuuD;            ///< L_uu ID_ỹ, n x 3n, reused by expansion
-  Vector gu_plus_Huu_e;   ///< L_u + L_uu (ID - u)
-  Vector beta_dt;         ///< β_i Δτ, weights of the exact inverse-dynamics Hessian
+  Vector id_residual;        ///< ID(q, v, a) - u, of (2)
+  Vector state_residual;     ///< (4): (δ(q_i, q_{i+1}) + v_i Δτ, v_i - v_{i+1} + a_i Δτ)
+  Vector Lq, Lv, La, Lu;     ///< stationarity residuals (8)–(11)
+  Matrix condensing_factor;  ///< W^{1/2} ID_ỹ transposed (3n x n) if L_uu = W is diagonal, else L_uu ID_ỹ
+  Vector gu_plus_Huu_e;      ///< L_u + L_uu (ID - u)
+  Vector beta_dt;            ///< β_i Δτ, weights of the exact inverse-dynamics Hessian
 
   double primal_squared = 0;  ///< squared norm of this stage's constraint residuals
   double dual_squared = 0;    ///< squared norm of this stage's stationarity residuals
