@@ -59,7 +59,7 @@ PyResult makeResult(const Solver& solver, SolverResult r) {
 
 nb::dict historyDict(const SolverResult& r) {
   const std::size_t n = r.history.size();
-  Vector iteration(n), cost(n), kkt(n), primal(n), dual(n), step(n), time(n);
+  Vector iteration(n), cost(n), kkt(n), primal(n), dual(n), step(n), time(n), exact(n);
   for (std::size_t k = 0; k < n; ++k) {
     const IterationStats& s = r.history[k];
     iteration[k] = s.iteration;
@@ -69,6 +69,7 @@ nb::dict historyDict(const SolverResult& r) {
     dual[k] = s.dual_residual;
     step[k] = s.step_size;
     time[k] = s.time_ms;
+    exact[k] = s.exact_hessian ? 1.0 : 0.0;
   }
   nb::dict d;
   d["iteration"] = iteration;
@@ -78,6 +79,7 @@ nb::dict historyDict(const SolverResult& r) {
   d["dual_residual"] = dual;
   d["step_size"] = step;
   d["time_ms"] = time;
+  d["exact_hessian"] = exact;
   return d;
 }
 
@@ -108,6 +110,11 @@ void bindSolver(nb::module_& m) {
       .def_rw("exact_hessian", &SolverOptions::exact_hessian,
               "False: the paper's Gauss-Newton Hessian. True: add the inverse-dynamics term β^T ∇²ID Δτ\n"
               "(second-order RNEA derivatives; costlier iterations, much faster local convergence).")
+      .def_rw("switch_to_exact_hessian", &SolverOptions::switch_to_exact_hessian,
+              "True (default): when Gauss-Newton contracts the KKT error by less than slow_contraction per\n"
+              "iteration (mean over 5 iterations, from iteration 10), switch to the exact Hessian for the\n"
+              "rest of the solve. False: the paper's pure Gauss-Newton method.")
+      .def_rw("slow_contraction", &SolverOptions::slow_contraction)
       .def_rw("armijo", &SolverOptions::armijo)
       .def_rw("backtracking", &SolverOptions::backtracking)
       .def_rw("min_step", &SolverOptions::min_step)
@@ -134,7 +141,7 @@ void bindSolver(nb::module_& m) {
       .def_prop_ro(
           "history", [](const PyResult& r) { return historyDict(r.result); },
           "Per-iteration statistics as a dict of arrays (iteration, cost, kkt_error, primal_residual,\n"
-          "dual_residual, step_size, time_ms).")
+          "dual_residual, step_size, time_ms, exact_hessian: 1 where the step used the exact Hessian).")
       .def_ro("q", &PyResult::q, "Configurations, shape (N+1, nq).")
       .def_ro("v", &PyResult::v, "Velocities, shape (N+1, nv).")
       .def_ro("a", &PyResult::a, "Accelerations, shape (N, nv).")

@@ -8,14 +8,15 @@ void printIterationHeader(const Problem& problem, const SolverOptions& options) 
   std::printf("kido IDRR: robot '%s', nv = %d, N = %d, T = %g s, threads = %d, %s\n",
               problem.robot().name().c_str(), problem.robot().nv(), problem.numStages(), problem.horizon(),
               options.threads, options.line_search ? "line search" : "full Newton steps");
-  std::printf("%4s  %14s  %9s  %9s  %9s  %9s  %10s\n", "iter", "objective", "kkt_error", "inf_pr", "inf_du",
-              "alpha", "time[ms]");
+  std::printf("%4s  %14s  %9s  %9s  %9s  %9s  %4s  %10s\n", "iter", "objective", "kkt_error", "inf_pr",
+              "inf_du", "alpha", "hess", "time[ms]");
   std::fflush(stdout);
 }
 
 void printIterationRow(const IterationStats& s) {
-  std::printf("%4d  %14.7e  %9.2e  %9.2e  %9.2e  %9.2e  %10.3f\n", s.iteration, s.cost, s.kkt_error,
-              s.primal_residual, s.dual_residual, s.step_size, s.time_ms);
+  // hess: GN = the paper's Gauss-Newton Hessian, ex = exact (second derivatives of ID included)
+  std::printf("%4d  %14.7e  %9.2e  %9.2e  %9.2e  %9.2e  %4s  %10.3f\n", s.iteration, s.cost, s.kkt_error,
+              s.primal_residual, s.dual_residual, s.step_size, s.exact_hessian ? "ex" : "GN", s.time_ms);
   std::fflush(stdout);
 }
 

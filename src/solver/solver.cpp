@@ -47,6 +47,7 @@ void SolverOptions::check() const {
   if (!(armijo > 0 && armijo < 0.5)) fail("armijo must be in (0, 0.5)");
   if (!(backtracking > 0 && backtracking < 1)) fail("backtracking must be in (0, 1)");
   if (!(min_step > 0 && min_step < 1)) fail("min_step must be in (0, 1)");
+  if (!(slow_contraction > 0 && slow_contraction < 1)) fail("slow_contraction must be in (0, 1)");
 }
 
 Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
@@ -135,7 +136,8 @@ void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
 
 double Solver::evaluate() {
   rebuildIfProblemChanged();
-  evaluateAt(solution_, options_.exact_hessian);
+  exact_hessian_active_ = options_.exact_hessian;
+  evaluateAt(solution_, exact_hessian_active_);
   return kkt_error_;
 }
 
@@ -176,6 +178,14 @@ bool Solver::gaussNewtonDirection() {
   return computeDirection();
 }
 
+bool Solver::contractsSlowly(const std::vector<IterationStats>& history) const {
+  constexpr int kWindow = 5, kFirstCheck = 10;
+  const int k = static_cast<int>(history.size());  // the current iterate is number k
+  if (k < kFirstCheck) return false;
+  const double before = history[k - kWindow].kkt_error;
+  return kkt_error_ > std::pow(options_.slow_contraction, kWindow) * before;
+}
+
 double Solver::merit(double rho) const { return cost_ + rho * constraint_l1_; }
 
 double Solver::meritDirectionalDerivative(double rho) const {
@@ -209,7 +219,7 @@ double Solver::lineSearch(double& rho) {
   const double roundoff = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + std::abs(phi0));
   for (double alpha = 1.0; alpha >= options_.min_step; alpha *= options_.backtracking) {
     applyStep(problem_->robot(), solution_, direction_, alpha, trial_, scratch_);
-    evaluateAt(trial_, options_.exact_hessian);
+    evaluateAt(trial_, exact_hessian_active_);
     const double phi = merit(rho);
     const bool armijo = phi <= phi0 + options_.armijo * alpha * std::min(slope, 0.0) + roundoff;
     const bool kkt_decrease = kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
@@ -218,7 +228,7 @@ double Solver::lineSearch(double& rho) {
       return alpha;
     }
   }
-  evaluateAt(solution_, options_.exact_hessian);
+  evaluateAt(solution_, exact_hessian_active_);
   return 0;
 }
 
@@ -233,7 +243,12 @@ SolverResult Solver::solve() {
   double rho = 0;
   evaluate();
   for (int k = 0;; ++k) {
-    IterationStats stats{k, cost_, kkt_error_, primal_residual_, dual_residual_, 0.0, 0.0};
+    IterationStats stats{k, cost_, kkt_error_, primal_residual_, dual_residual_, 0.0, 0.0, false};
+    if (!exact_hessian_active_ && options_.switch_to_exact_hessian && contractsSlowly(result.history)) {
+      exact_hessian_active_ = true;
+      evaluateAt(solution_, true);  // same iterate and residuals, now with β^T ∇²ID in the Hessian
+    }
+    stats.exact_hessian = exact_hessian_active_;
     bool stop = true;
     if (!std::isfinite(kkt_error_)) {
       result.status = SolverStatus::NumericalFailure;
@@ -245,7 +260,7 @@ SolverResult Solver::solve() {
     } else if (k == options_.max_iterations) {
       result.status = SolverStatus::MaxIterations;
       result.reason = "maximum number of iterations reached";
-    } else if (!computeDirection() && !(options_.exact_hessian && gaussNewtonDirection())) {
+    } else if (!computeDirection() && !(exact_hessian_active_ && gaussNewtonDirection())) {
       result.status = SolverStatus::NumericalFailure;
       result.reason = reason_;
     } else {

@@ -153,6 +153,7 @@ const std::vector<FullNewtonTrial>& fullNewtonTrials() {
       auto problem = makeArmReachingProblem(q0, v0);
       SolverOptions options;
       options.line_search = false;
+      options.switch_to_exact_hessian = false;  // the paper's method: Gauss-Newton throughout
       options.kkt_tolerance = 1e-8;
       options.max_iterations = 300;
       Solver solver(problem, options);  // trajectory initialised at (q̄, v̄), multipliers 0

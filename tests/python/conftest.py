@@ -15,11 +15,12 @@ def urdf_path():
     return kido.robots.urdf_path("panda")
 
 
-def solve_reaching(robot, seed, N=50, line_search=True, threads=1, max_iterations=300, tol=1e-8):
+def solve_reaching(robot, seed, N=50, line_search=True, threads=1, max_iterations=300, tol=1e-8, switch=True):
     q0, v0 = paper.random_initial_state(robot, np.random.default_rng(seed))
     problem = paper.reaching_problem(robot, q0, v0, T=1.0, N=N)
     options = kido.SolverOptions()
     options.line_search = line_search
+    options.switch_to_exact_hessian = switch
     options.threads = threads
     options.max_iterations = max_iterations
     options.kkt_tolerance = tol

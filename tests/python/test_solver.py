@@ -29,7 +29,7 @@ MONOTONE_COUNTEREXAMPLES = {10}
 )
 def test_fig2_full_newton_kkt_error_decreases_at_every_iteration(robot, seed):
     """Paper, Section IV-C: full Newton steps, no regularisation; the KKT error falls at every iteration."""
-    _, _, result = solve_reaching(robot, seed, line_search=False)
+    _, _, result = solve_reaching(robot, seed, line_search=False, switch=False)
     kkt = result.history["kkt_error"]
     assert np.all(np.diff(kkt) < 0), kkt
 
@@ -38,6 +38,7 @@ def solve_fig2_trial(robot, seed, exact_hessian):
     q0, v0 = paper.random_initial_state(robot, np.random.default_rng(seed))
     options = kido.SolverOptions()
     options.line_search = False
+    options.switch_to_exact_hessian = False  # the paper's Gauss-Newton method throughout
     options.exact_hessian = exact_hessian
     return kido.Solver(paper.reaching_problem(robot, q0, v0), options).solve()
 
@@ -54,6 +55,25 @@ def test_fig2_all_twenty_trials_converge(robot):
         np.testing.assert_allclose(exact.q, gauss_newton.q, atol=1e-6)
         exact_iterations.append(exact.iterations)
     assert max(exact_iterations) <= 12, exact_iterations
+
+
+def test_slow_gauss_newton_switches_to_the_exact_hessian(robot):
+    """Default options: Gauss-Newton until it contracts slowly, then the exact Hessian. The slowest of the
+    20 trials converges in far fewer iterations to the same solution; fast trials never switch."""
+    pure = {seed: solve_reaching(robot, seed, switch=False)[2] for seed in range(20)}
+    slowest = max(pure, key=lambda seed: pure[seed].iterations)
+    assert pure[slowest].converged and pure[slowest].iterations > 100, pure[slowest].iterations
+    switched = solve_reaching(robot, slowest)[2]
+    assert switched.converged and switched.iterations < pure[slowest].iterations / 3
+    flags = switched.history["exact_hessian"]
+    first = int(np.argmax(flags))
+    assert first >= 10 and np.all(flags[:first] == 0) and np.all(flags[first:] == 1), flags
+    np.testing.assert_allclose(switched.q, pure[slowest].q, atol=1e-6)
+    for seed, result in pure.items():
+        if result.iterations <= 15:
+            default = solve_reaching(robot, seed)[2]
+            assert not default.history["exact_hessian"].any(), seed
+            assert default.iterations == result.iterations
 
 
 @pytest.mark.parametrize("seed", [0, 5, 11])
@@ -155,6 +175,7 @@ def test_torque_feedback_gain_predicts_the_perturbed_solution(robot):
         problem = paper.reaching_problem(robot, q0, v0)
         options = kido.SolverOptions()
         options.exact_hessian = exact_hessian
+        options.switch_to_exact_hessian = False
         options.kkt_tolerance = 1e-11
         solver = kido.Solver(problem, options)
         base = solver.solve()
@@ -205,6 +226,6 @@ def test_verbose_prints_an_iteration_table(robot, capfd):
     options.verbose = True
     kido.Solver(problem, options).solve()
     out = capfd.readouterr().out
-    for column in ("iter", "objective", "kkt_error", "inf_pr", "inf_du", "alpha", "time[ms]"):
+    for column in ("iter", "objective", "kkt_error", "inf_pr", "inf_du", "alpha", "hess", "time[ms]"):
         assert column in out
     assert "status: converged" in out

@@ -30,6 +30,12 @@ struct SolverOptions {
   /// convergence where Gauss-Newton converges slowly; an iteration whose Riccati recursion then meets an
   /// indefinite Q_ww falls back to Gauss-Newton.
   bool exact_hessian = false;
+  /// Gauss-Newton converges linearly and sometimes slowly (1 of the 200 Fig. 2 trials needs ~350 iterations).
+  /// true: once the KKT error has shrunk by less than slow_contraction per iteration on average over the
+  /// last 5 iterations (checked from iteration 10 on), the rest of this solve() uses the exact Hessian, which
+  /// converges in a few iterations from there. Off for the paper's pure Gauss-Newton method.
+  bool switch_to_exact_hessian = true;
+  double slow_contraction = 0.7;  ///< in (0, 1)
   /// Throws std::invalid_argument on out-of-range values.
   void check() const;
 };
@@ -42,6 +48,7 @@ struct IterationStats {
   double dual_residual = 0;    ///< l2 norm of (8)–(11)
   double step_size = 0;        ///< step taken after this iterate (0 on the last row)
   double time_ms = 0;          ///< wall time since the start of solve()
+  bool exact_hessian = false;  ///< the step from this iterate used the exact Hessian
 };
 
 struct SolverResult {
@@ -99,6 +106,7 @@ class Solver {
   void rebuildIfProblemChanged();
   void evaluateAt(const Solution& s, bool exact_hessian);
   bool gaussNewtonDirection();  // fallback of the exact Hessian: re-linearise without β^T ∇²ID
+  bool contractsSlowly(const std::vector<IterationStats>& history) const;
   double merit(double rho) const;
   double meritDirectionalDerivative(double rho) const;
   double lineSearch(double& rho);
@@ -113,6 +121,7 @@ class Solver {
   Vector initial_residual_;
   std::vector<Vector> x_, w_, costate_;
   Vector scratch_;
+  bool exact_hessian_active_ = false;  // options_.exact_hessian, or switched on by slow contraction
   double kkt_error_ = 0, primal_residual_ = 0, dual_residual_ = 0, cost_ = 0, constraint_l1_ = 0;
   std::string reason_;
 };
