@@ -89,7 +89,8 @@ def plot_threads(data: dict, threads: int, out: Path) -> None:
                 error_kw={"elinewidth": 0.8},
             )
         ax.set_xticks(x, [f"{r}\n{nv} DOF" for r, nv in robots])
-        ax.set_ylabel("ms per iteration")
+        ax.set_yscale("log")  # 7 to 32 DOF span two decades
+        ax.set_ylabel("ms per iteration (log scale)")
         ax.set_title(f"N = {N}, {threads} thread{'s' if threads > 1 else ''}")
         ax.grid(axis="y", alpha=0.3)
     axes[0][0].legend(fontsize=8)

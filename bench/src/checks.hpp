@@ -51,7 +51,7 @@ struct SweepChecks {
   bool kido_converged = true;
   bool cost_vs_fddp_ok = true;
   int compared = 0;
-  double worst_gap_n50 = 0, worst_gap_other = 0;
+  double worst_gap_n50 = -1, worst_gap_other = -1;  ///< -1: no such pair
   std::vector<std::string> failures;
 };
 inline double fddpCostTolerance(int N) { return 0.075 * 50.0 / N; }

@@ -1,5 +1,6 @@
 #include "json_report.hpp"
 
+#include <cmath>
 #include <fstream>
 
 #include "json.hpp"
@@ -137,8 +138,9 @@ bool writeJson(const std::string& path, const RunInfo& info, const std::vector<C
   js << "],\n    \"sweep\": {\"kido_all_converged\": " << boolean(sweep_checks.kido_converged)
      << ", \"kido_vs_fddp_cost_ok\": " << boolean(sweep_checks.cost_vs_fddp_ok)
      << ", \"compared_pairs\": " << sweep_checks.compared
-     << ", \"worst_gap_N50\": " << num(sweep_checks.worst_gap_n50)
-     << ", \"worst_gap_other_N\": " << num(sweep_checks.worst_gap_other)
+     << ", \"worst_gap_N50\": " << num(sweep_checks.worst_gap_n50 < 0 ? NAN : sweep_checks.worst_gap_n50)
+     << ", \"worst_gap_other_N\": "
+     << num(sweep_checks.worst_gap_other < 0 ? NAN : sweep_checks.worst_gap_other)
      << ", \"failures\": " << strings(sweep_checks.failures) << "},\n    \"all_ok\": " << boolean(all_ok)
      << "}\n}\n";
   return static_cast<bool>(js);
