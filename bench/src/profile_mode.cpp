@@ -11,6 +11,7 @@ void runProfile(const Case& c, const std::vector<InitialState>& states, const st
   kido::SolverOptions options;
   options.max_iterations = settings.max_iterations;
   options.line_search = solver != "kido-noLS";
+  options.switch_to_exact_hessian = solver != "kido-noLS";  // as in the sweep: the paper's method
   kido::Solver kido_solver(problem, options);
   std::unique_ptr<CrocRunner> croc;
   CrocOptions co;

@@ -35,7 +35,10 @@ Cell runCell(const Case& c, const std::vector<InitialState>& states, int N, int 
   kido::SolverOptions ls_on, ls_off;
   ls_on.threads = ls_off.threads = threads;
   ls_on.max_iterations = ls_off.max_iterations = settings.max_iterations;
+  // kido-noLS is the paper's method: full Gauss-Newton steps, no switch to the exact Hessian (kido's default
+  // since e766099; the default solver `kido` keeps it).
   ls_off.line_search = false;
+  ls_off.switch_to_exact_hessian = false;
   kido::Solver kido_ls(problem, ls_on), kido_full(problem, ls_off);
 
   CrocOptions co;
@@ -54,9 +57,11 @@ Cell runCell(const Case& c, const std::vector<InitialState>& states, int N, int 
   const std::string kido_init = "q_i = q0, v_i = v0, a_i = 0, u_i = 0, multipliers 0 (kido's default)";
   const std::string fwd_init = "xs_i = (q0, v0) for all i (infeasible), us_i = problem.quasiStatic (g(q0))";
   const std::string inv_init = "xs_i = (q0, v0) for all i (infeasible), us_i = a_i = 0 (quasiStatic)";
-  cell.records = {Record(kSolverNames[0], kido_init, S), Record(kSolverNames[1], kido_init, S),
-                  Record(kSolverNames[2], fwd_init, S), Record(kSolverNames[3], fwd_init, S),
-                  Record(kSolverNames[4], inv_init, S)};
+  cell.records = {
+      Record(kSolverNames[0], kido_init + "; options: defaults", S),
+      Record(kSolverNames[1], kido_init + "; line_search = false, switch_to_exact_hessian = false", S),
+      Record(kSolverNames[2], fwd_init, S), Record(kSolverNames[3], fwd_init, S),
+      Record(kSolverNames[4], inv_init, S)};
 
   auto runKido = [&](kido::Solver& solver, Record& rec, int repeat, int s, bool record) {
     problem->setInitialState(states[s].q0, states[s].v0);
