@@ -1,11 +1,11 @@
 """Plots bench_sweep's JSON like the paper's Fig. 1: ms per iteration per robot (DOF), N and thread count.
 
-Usage: python bench/plot_sweep.py build/bench/bench_sweep.json [--out-prefix PREFIX]
+Usage: python bench/plot_sweep.py build/bench/bench_sweep.json [--out-prefix PREFIX] [--table]
 
 Writes PREFIX_threads<k>.png for every thread count (one panel per N, grouped bars per robot: one bar per
 solver and the dynamics floor; whiskers = interquartile range of the per-solve time per iteration) and
 PREFIX_ratios.png (kido / FDDP and kido / floor per cell). PREFIX defaults to the JSON's directory plus
-"fig1" (or "fig1_quick" for a quick-mode JSON).
+"fig1" (or "fig1_quick" for a quick-mode JSON). --table also prints the Markdown table of BENCHMARKS.md.
 """
 
 from __future__ import annotations
@@ -125,10 +125,42 @@ def plot_ratios(data: dict, out: Path) -> None:
     plt.close(fig)
 
 
+def fmt_summary(s: dict) -> str:
+    return f"{s['median']:.3f} [{s['q1']:.3f}–{s['q3']:.3f}] ({s['min']:.3f}–{s['max']:.3f})"
+
+
+def markdown_table(data: dict) -> str:
+    """One row per cell: kido's iteration with spread, the other solvers' medians, floor, ratios."""
+    lines = [
+        "| robot | nv | N | thr | reps | kido iter ms, median [IQR] (min–max) | kido-noLS | FDDP | DDP | Intro "
+        "| floor | kido/FDDP | kido/floor | kido iters | kido solve ms | FDDP iters | FDDP solve ms | load |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for c in data["cells"]:
+        s = {e["solver"]: e for e in c["solvers"]}
+        k, f = s["kido"], s["FDDP"]
+
+        def med(name: str) -> str:
+            return f"{s[name]['iter_ms']['median']:.3f}"
+
+        def its(e: dict) -> str:
+            return f"{min(e['iterations'])}–{max(e['iterations'])}"
+
+        lines.append(
+            f"| {c['case']} | {c['nv']} | {c['N']} | {c['threads']} | {c['repeats']} | {fmt_summary(k['iter_ms'])} "
+            f"| {med('kido-noLS')} | {med('FDDP')} | {med('DDP')} | {med('Intro-invdyn')} | {c['floor_ms']:.3f} "
+            f"| **{c['ratios']['kido_over_fddp']:.2f}×** | **{c['ratios']['kido_over_floor']:.2f}×** | {its(k)} "
+            f"| {k['solve_ms']['median']:.1f} | {its(f)} | {f['solve_ms']['median']:.1f} "
+            f"| {c['load_average_start'].split()[0]} |"
+        )
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("json", type=Path)
     parser.add_argument("--out-prefix", type=str, default=None)
+    parser.add_argument("--table", action="store_true", help="print the Markdown table too")
     args = parser.parse_args()
     data = load(args.json)
     if args.out_prefix is None:
@@ -145,6 +177,8 @@ def main() -> None:
     plot_ratios(data, out)
     written.append(out)
     print("plots written: " + ", ".join(str(p) for p in written))
+    if args.table:
+        print(markdown_table(data))
 
 
 if __name__ == "__main__":
