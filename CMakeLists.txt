@@ -43,7 +43,9 @@ add_library(kido STATIC
   src/ocp/state_costs.cpp
   src/ocp/frame_costs.cpp
   src/ocp/problem.cpp
+  src/ocp/constraint.cpp
   src/solver/stage_kkt.cpp
+  src/solver/stage_inequalities.cpp
   src/solver/solution.cpp
   src/solver/solver.cpp
   src/solver/iteration_log.cpp

@@ -20,6 +20,7 @@ Problem::Problem(std::shared_ptr<const Robot> robot, double horizon, int num_sta
     throw std::invalid_argument(msg.str());
   }
   running_costs_.resize(num_stages);
+  running_constraints_.resize(num_stages);
   q0_ = robot_->neutralConfiguration();
   v0_ = Vector::Zero(robot_->nv());
 }
@@ -61,6 +62,57 @@ void Problem::clearCosts() {
   for (auto& costs : running_costs_) costs.clear();
   terminal_costs_.clear();
   ++version_;
+}
+
+void Problem::checkConstraint(const ConstraintPtr& constraint) const {
+  if (!constraint) throw std::invalid_argument("kido.Problem: constraint is null");
+  if (constraint->nv() != robot_->nv())
+    throw std::invalid_argument("kido.Problem: " + constraint->name() + " was built for a robot of another size");
+}
+
+void Problem::addRunningConstraint(ConstraintPtr constraint) {
+  checkConstraint(constraint);
+  for (auto& constraints : running_constraints_) constraints.push_back(constraint);
+  ++version_;
+}
+
+void Problem::addRunningConstraint(ConstraintPtr constraint, int stage) {
+  checkConstraint(constraint);
+  if (stage < 0 || stage >= num_stages_) {
+    std::ostringstream msg;
+    msg << "kido.Problem: stage " << stage << " out of range [0, " << num_stages_ - 1 << "]";
+    throw std::invalid_argument(msg.str());
+  }
+  running_constraints_[stage].push_back(std::move(constraint));
+  ++version_;
+}
+
+void Problem::addTerminalConstraint(ConstraintPtr constraint) {
+  checkConstraint(constraint);
+  if (constraint->dependsOnControls())
+    throw std::invalid_argument("kido.Problem: " + constraint->name() +
+                                " depends on a or u, which do not exist at the terminal stage");
+  terminal_constraints_.push_back(std::move(constraint));
+  ++version_;
+}
+
+void Problem::clearConstraints() {
+  for (auto& constraints : running_constraints_) constraints.clear();
+  terminal_constraints_.clear();
+  ++version_;
+}
+
+int Problem::numInequalities(int stage) const {
+  const auto& constraints = stage == num_stages_ ? terminal_constraints_ : running_constraints_[stage];
+  int m = 0;
+  for (const auto& c : constraints) m += c->dimension();
+  return m;
+}
+
+bool Problem::hasInequalities() const {
+  for (int i = 0; i <= num_stages_; ++i)
+    if (numInequalities(i) > 0) return true;
+  return false;
 }
 
 void Problem::setInitialState(const Vector& q0, const Vector& v0) {

@@ -12,9 +12,17 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
   const double dt = problem.timeStep();
   const int np = 4 * n * N + 2 * n;  // primal: (q, v, a, u) per stage, (q, v) terminal
   const int nd = 2 * n + 3 * n * N;  // dual: initial state, then (state equation, inverse dynamics) per stage
+  // Then, per stage with inequalities, Δs_i and the new duals ν⁺_i (m_i each).
+  std::vector<int> ineq_offset(N + 1);
+  int nineq = 0;
+  for (int i = 0; i <= N; ++i) {
+    ineq_offset[i] = np + nd + nineq;
+    nineq += 2 * solver.stageData(i).ineq.m;
+  }
+  const int nz = np + nd + nineq;
   auto qi = [&](int i) { return 4 * n * i; };  // offset of q_i; v_i, a_i, u_i follow
-  Matrix K = Matrix::Zero(np + nd, np + nd);
-  Vector rhs = Vector::Zero(np + nd);
+  Matrix K = Matrix::Zero(nz, nz);
+  Vector rhs = Vector::Zero(nz);
   const Matrix I = Matrix::Identity(n, n);
   Matrix d1(n, n), d0(n, n);
   Vector r(n);
@@ -53,10 +61,42 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
     rhs.segment(row + 2 * n, n) = -dt * st.id_residual;
     row += 3 * n;
   }
-  K.topRightCorner(np, nd) = K.bottomLeftCorner(nd, np).transpose();
+  K.block(0, np, np, nd) = K.block(np, 0, nd, np).transpose();
+
+  // Inequalities (6)/(7)/(12), not eliminated: scale·J^T ν⁺ in the stationarity of y, the linearised
+  // g + s = 0 and the linearised complementarity S ν⁺ + N Δs = ε. The stage Hessian the solver built
+  // already holds the condensed barrier term scale·J^T diag(ν/s) J: it is taken out again here.
+  for (int i = 0; i <= N; ++i) {
+    const StageKKTData& st = solver.stageData(i);
+    const int m = st.ineq.m;
+    if (m == 0) continue;
+    const int ny = i < N ? 4 * n : 2 * n;
+    const double scale = i < N ? dt : 1.0;
+    const auto& constraints = i < N ? problem.runningConstraints(i) : problem.terminalConstraints();
+    Matrix J(m, ny);
+    for (std::size_t k = 0; k < constraints.size(); ++k)
+      J.middleRows(st.ineq.offset[k], constraints[k]->dimension()) =
+          constraints[k]->denseJacobian(*st.ineq.data[k], ny);
+    const Vector& si = s.s[i];
+    const Vector& nui = s.nu[i];
+    const int ds = ineq_offset[i], nu = ds + m;
+    K.block(qi(i), qi(i), ny, ny) -= scale * J.transpose() * nui.cwiseQuotient(si).asDiagonal() * J;
+    K.block(qi(i), nu, ny, m) = scale * J.transpose();
+    K.block(nu, qi(i), m, ny) = scale * J;  // rows of the linearised (7)
+    K.block(nu, ds, m, m) = scale * Matrix::Identity(m, m);
+    rhs.segment(nu, m) = -scale * (st.ineq.g + si);
+    K.block(ds, ds, m, m) = nui.asDiagonal();  // rows of the linearised (12)
+    K.block(ds, nu, m, m) = si.asDiagonal();
+    rhs.segment(ds, m) = Vector::Constant(m, solver.barrier());
+  }
 
   const Vector z = K.fullPivLu().solve(rhs);
   Direction d(n, N);
+  for (int i = 0; i <= N; ++i) {
+    const int m = solver.stageData(i).ineq.m;
+    d.ds[i] = z.segment(ineq_offset[i], m);
+    d.dnu[i] = z.segment(ineq_offset[i] + m, m) - s.nu[i];
+  }
   d.lambda[0] = z.segment(np, n);
   d.gamma[0] = z.segment(np + n, n);
   for (int i = 0; i <= N; ++i) {

@@ -15,14 +15,17 @@ void printIterationHeader(const Problem& problem, const SolverOptions& options) 
 
 void printIterationRow(const IterationStats& s) {
   // hess: GN = the paper's Gauss-Newton Hessian, ex = exact (second derivatives of ID included)
-  std::printf("%4d  %14.7e  %9.2e  %9.2e  %9.2e  %9.2e  %4s  %10.3f\n", s.iteration, s.cost, s.kkt_error,
-              s.primal_residual, s.dual_residual, s.step_size, s.exact_hessian ? "ex" : "GN", s.time_ms);
+  // viol: largest violation of an inequality; barrier, viol and alpha_du are 0 without inequalities.
+  std::printf("%4d  %14.7e  %9.2e  %9.2e  %9.2e  %8.1e  %9.2e  %9.2e  %9.2e  %4s  %10.3f\n", s.iteration,
+              s.cost, s.kkt_error, s.primal_residual, s.dual_residual, s.barrier, s.max_violation,
+              s.step_size, s.step_size_dual, s.exact_hessian ? "ex" : "GN", s.time_ms);
   std::fflush(stdout);
 }
 
 void printIterationSummary(const SolverResult& r) {
   std::printf("status: %s (%s)\niterations: %d, KKT error: %.3e, cost: %.10e, time: %.3f ms\n",
               toString(r.status), r.reason.c_str(), r.iterations, r.kkt_error, r.cost, r.solve_time_ms);
+  if (r.barrier > 0) std::printf("barrier: %.2e, max violation: %.2e\n", r.barrier, r.max_violation);
   std::fflush(stdout);
 }
 

@@ -14,7 +14,9 @@ Solution::Solution(int nq, int nv, int N)
       u(N, Vector::Zero(nv)),
       beta(N, Vector::Zero(nv)),
       lambda(N + 1, Vector::Zero(nv)),
-      gamma(N + 1, Vector::Zero(nv)) {}
+      gamma(N + 1, Vector::Zero(nv)),
+      s(N + 1),
+      nu(N + 1) {}
 
 Direction::Direction(int nv, int N)
     : dq(N + 1, Vector::Zero(nv)),
@@ -23,7 +25,9 @@ Direction::Direction(int nv, int N)
       du(N, Vector::Zero(nv)),
       beta(N, Vector::Zero(nv)),
       lambda(N + 1, Vector::Zero(nv)),
-      gamma(N + 1, Vector::Zero(nv)) {}
+      gamma(N + 1, Vector::Zero(nv)),
+      ds(N + 1),
+      dnu(N + 1) {}
 
 namespace {
 void checkTrajectory(const std::vector<Vector>& x, std::size_t length, int size, const char* name) {
@@ -51,8 +55,8 @@ void checkSolution(const Solution& s, const Robot& robot, int N) {
   checkTrajectory(s.gamma, n1, robot.nv(), "gamma");
 }
 
-void applyStep(const Robot& robot, const Solution& from, const Direction& d, double alpha, Solution& to,
-               Vector& scratch) {
+void applyStep(const Robot& robot, const Solution& from, const Direction& d, double alpha, double alpha_dual,
+               Solution& to, Vector& scratch) {
   const int N = from.numStages();
   const bool euclidean = robot.hasEuclideanTangent() && robot.nq() == robot.nv();
   for (int i = 0; i <= N; ++i) {
@@ -65,6 +69,8 @@ void applyStep(const Robot& robot, const Solution& from, const Direction& d, dou
     to.v[i] = from.v[i] + alpha * d.dv[i];
     to.lambda[i] = from.lambda[i] + alpha * (d.lambda[i] - from.lambda[i]);
     to.gamma[i] = from.gamma[i] + alpha * (d.gamma[i] - from.gamma[i]);
+    to.s[i] = from.s[i] + alpha * d.ds[i];
+    to.nu[i] = from.nu[i] + alpha_dual * d.dnu[i];
     if (i == N) break;
     to.a[i] = from.a[i] + alpha * d.da[i];
     to.u[i] = from.u[i] + alpha * d.du[i];

@@ -1,5 +1,6 @@
 #include "kido/solver/solver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -39,6 +40,10 @@ const char* toString(SolverStatus status) {
   return "unknown";
 }
 
+const char* toString(BarrierUpdate update) {
+  return update == BarrierUpdate::Monotone ? "monotone" : "fixed";
+}
+
 void SolverOptions::check() const {
   auto fail = [](const std::string& msg) { throw std::invalid_argument("kido.SolverOptions: " + msg); };
   if (max_iterations < 0) fail("max_iterations must be >= 0");
@@ -48,6 +53,11 @@ void SolverOptions::check() const {
   if (!(backtracking > 0 && backtracking < 1)) fail("backtracking must be in (0, 1)");
   if (!(min_step > 0 && min_step < 1)) fail("min_step must be in (0, 1)");
   if (!(slow_contraction > 0 && slow_contraction < 1)) fail("slow_contraction must be in (0, 1)");
+  if (!(barrier_init > 0) || !std::isfinite(barrier_init)) fail("barrier_init must be finite and > 0");
+  if (!(barrier_kkt_factor > 0) || !std::isfinite(barrier_kkt_factor)) fail("barrier_kkt_factor must be > 0");
+  if (!(barrier_decrease > 0 && barrier_decrease < 1)) fail("barrier_decrease must be in (0, 1)");
+  if (!(barrier_superlinear > 1 && barrier_superlinear < 2)) fail("barrier_superlinear must be in (1, 2)");
+  if (!(fraction_to_boundary > 0 && fraction_to_boundary < 1)) fail("fraction_to_boundary must be in (0, 1)");
 }
 
 Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
@@ -73,6 +83,7 @@ Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
   costate_.assign(N + 1, Vector::Zero(2 * n));
   scratch_ = Vector::Zero(n);
   reason_.reserve(160);  // every reason fits: setting it never allocates
+  barrier_ = options_.barrier_init;
   rebuildIfProblemChanged();
   initializeFromInitialState();
 }
@@ -82,9 +93,18 @@ void Solver::rebuildIfProblemChanged() {
   const int N = problem_->numStages();
   stages_.clear();
   for (int i = 0; i < N; ++i)
-    stages_.push_back(std::make_unique<StageKKTData>(problem_->robot(), problem_->runningCosts(i), false));
-  stages_.push_back(std::make_unique<StageKKTData>(problem_->robot(), problem_->terminalCosts(), true));
+    stages_.push_back(std::make_unique<StageKKTData>(problem_->robot(), problem_->runningCosts(i),
+                                                     problem_->runningConstraints(i), false));
+  stages_.push_back(std::make_unique<StageKKTData>(problem_->robot(), problem_->terminalCosts(),
+                                                   problem_->terminalConstraints(), true));
+  for (int i = 0; i <= N; ++i) {
+    const int m = stages_[i]->ineq.m;
+    direction_.ds[i] = Vector::Zero(m);
+    direction_.dnu[i] = Vector::Zero(m);
+    trial_.s[i] = trial_.nu[i] = Vector::Zero(m);
+  }
   structure_version_ = problem_->structureVersion();
+  if (!slacksValid()) initializeSlacks();
 }
 
 void Solver::initializeFromInitialState() {
@@ -102,36 +122,76 @@ void Solver::initializeFromInitialState() {
     solution_.u[i].setZero();
     solution_.beta[i].setZero();
   }
+  initializeSlacks();
+}
+
+void Solver::initializeSlacks() {
+  const int N = problem_->numStages();
+  const Vector empty;
+  for (int i = 0; i <= N; ++i) {
+    const Solution& x = solution_;
+    const StagePoint y =
+        i < N ? StagePoint{x.q[i], x.v[i], x.a[i], x.u[i]} : StagePoint{x.q[i], x.v[i], empty, empty};
+    const auto& constraints = i < N ? problem_->runningConstraints(i) : problem_->terminalConstraints();
+    kido::initializeSlacks(constraints, problem_->robot(), y, options_.barrier_init, stages_[i]->ineq,
+                           solution_.s[i], solution_.nu[i]);
+  }
+}
+
+bool Solver::slacksValid() const {
+  for (std::size_t i = 0; i < stages_.size(); ++i) {
+    const int m = stages_[i]->ineq.m;
+    if (solution_.s[i].size() != m || solution_.nu[i].size() != m) return false;
+    if (m > 0 && !(solution_.s[i].minCoeff() > 0 && solution_.nu[i].minCoeff() > 0)) return false;
+  }
+  return true;
+}
+
+void Solver::setBarrier(double barrier) {
+  if (!(barrier > 0) || !std::isfinite(barrier))
+    throw std::invalid_argument("kido.Solver: barrier must be > 0");
+  barrier_ = barrier;
 }
 
 void Solver::setInitialGuess(const Solution& guess) {
   checkSolution(guess, problem_->robot(), problem_->numStages());
   solution_ = guess;
   for (auto& q : solution_.q) q = problem_->robot().normalize(q);
+  if (!slacksValid()) initializeSlacks();  // a guess without (valid) slacks and duals
 }
 
 void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
   const int N = problem_->numStages();
   forEachStage(N + 1, options_.threads, [&](int i) {
     if (i < N)
-      evaluateStage(*problem_, i, s, *stages_[i], riccati_.stage(i), exact_hessian);
+      evaluateStage(*problem_, i, s, *stages_[i], riccati_.stage(i), exact_hessian, barrier_);
     else
-      evaluateTerminal(*problem_, s, *stages_[N], riccati_.terminalHessian(), riccati_.terminalGradient());
+      evaluateTerminal(*problem_, s, *stages_[N], riccati_.terminalHessian(), riccati_.terminalGradient(),
+                       barrier_);
   });
   initialStateResidual(*problem_, s, initial_residual_);
   // Serial reduction in a fixed order, so any thread count gives the same numbers.
   double primal = initial_residual_.squaredNorm(), dual = 0, cost = 0, l1 = initial_residual_.lpNorm<1>();
+  double complementarity = 0, barrier_complementarity = 0, barrier_cost = 0, violation = 0;
   for (const auto& st : stages_) {
-    primal += st->primal_squared;
+    primal += st->primal_squared + st->ineq.residual_squared;
     dual += st->dual_squared;
     cost += st->cost;
-    l1 += st->constraint_l1;
+    l1 += st->constraint_l1 + st->ineq.residual_l1;
+    complementarity += st->ineq.complementarity_squared;
+    barrier_complementarity += st->ineq.barrier_complementarity_squared;
+    barrier_cost += st->ineq.barrier_value;
+    violation = std::max(violation, st->ineq.max_violation);
   }
   primal_residual_ = std::sqrt(primal);
   dual_residual_ = std::sqrt(dual);
-  kkt_error_ = std::sqrt(primal + dual);
+  // (2)–(4), (7), (8)–(11) and (12): s∘ν of the original problem, s∘ν - ε of the barrier subproblem.
+  kkt_error_ = std::sqrt(primal + dual + complementarity);
+  barrier_kkt_error_ = std::sqrt(primal + dual + barrier_complementarity);
   cost_ = cost;
+  barrier_cost_ = barrier_cost;
   constraint_l1_ = l1;
+  max_violation_ = violation;
 }
 
 double Solver::evaluate() {
@@ -169,8 +229,34 @@ bool Solver::computeDirection() {
   // 2 threads made computeDirection 50% slower at nv = 7, N = 50). Parallel only for large robots.
   constexpr int kParallelExpansionMinNv = 20;
   forEachStage(N, n >= kParallelExpansionMinNv ? options_.threads : 1,
-               [&](int i) { expandStage(*problem_, i, *stages_[i], direction_); });
+               [&](int i) { expandStage(*problem_, i, solution_, *stages_[i], direction_); });
+  expandTerminal(*problem_, solution_, *stages_[N], direction_);
+  fractionToBoundary();
   return true;
+}
+
+void Solver::fractionToBoundary() {
+  max_step_primal_ = max_step_dual_ = 1.0;
+  const double tau = options_.fraction_to_boundary;
+  for (std::size_t i = 0; i < stages_.size(); ++i) {
+    if (stages_[i]->ineq.m == 0) continue;
+    max_step_primal_ =
+        std::min(max_step_primal_, kido::fractionToBoundary(solution_.s[i], direction_.ds[i], tau));
+    max_step_dual_ =
+        std::min(max_step_dual_, kido::fractionToBoundary(solution_.nu[i], direction_.dnu[i], tau));
+  }
+}
+
+void Solver::updateBarrier() {
+  // Monotone (Fiacco–McCormick) update as in Ipopt: once the barrier subproblem is solved to κ_ε ε,
+  // ε ← max(ε_min, min(κ_μ ε, ε^θ)), possibly several times at one iterate. Each decrease re-evaluates the
+  // stages, since the condensed gradient depends on ε.
+  const double barrier_min = options_.kkt_tolerance / 10;
+  while (barrier_ > barrier_min && barrier_kkt_error_ <= options_.barrier_kkt_factor * barrier_) {
+    barrier_ = std::max(barrier_min, std::min(options_.barrier_decrease * barrier_,
+                                              std::pow(barrier_, options_.barrier_superlinear)));
+    evaluateAt(solution_, exact_hessian_active_);
+  }
 }
 
 bool Solver::gaussNewtonDirection() {
@@ -186,7 +272,7 @@ bool Solver::contractsSlowly(const std::vector<IterationStats>& history) const {
   return kkt_error_ > std::pow(options_.slow_contraction, kWindow) * before;
 }
 
-double Solver::merit(double rho) const { return cost_ + rho * constraint_l1_; }
+double Solver::merit(double rho) const { return cost_ + barrier_cost_ + rho * constraint_l1_; }
 
 double Solver::meritDirectionalDerivative(double rho) const {
   // D φ = ∇J·Δy - ρ |c|_1, since the Newton step satisfies the linearised constraints.
@@ -196,6 +282,10 @@ double Solver::meritDirectionalDerivative(double rho) const {
     const Vector& g = stages_[i]->g;
     slope += g.segment(0, n).dot(direction_.dq[i]) + g.segment(n, n).dot(direction_.dv[i]);
     if (i < N) slope += g.segment(2 * n, n).dot(direction_.da[i]) + g.segment(3 * n, n).dot(direction_.du[i]);
+    if (stages_[i]->ineq.m > 0) {  // the barrier -ε scale Σ log s
+      const double scale = i < N ? problem_->timeStep() : 1.0;
+      slope -= barrier_ * scale * direction_.ds[i].cwiseQuotient(solution_.s[i]).sum();
+    }
   }
   return slope - rho * constraint_l1_;
 }
@@ -209,20 +299,23 @@ double Solver::lineSearch(double& rho) {
     max_multiplier = std::max({max_multiplier, direction_.lambda[i].lpNorm<Eigen::Infinity>(),
                                direction_.gamma[i].lpNorm<Eigen::Infinity>()});
     if (i < N) max_multiplier = std::max(max_multiplier, direction_.beta[i].lpNorm<Eigen::Infinity>());
+    if (stages_[i]->ineq.m > 0)
+      max_multiplier =
+          std::max(max_multiplier, (solution_.nu[i] + direction_.dnu[i]).lpNorm<Eigen::Infinity>());
   }
   rho = std::max(rho, 1.1 * max_multiplier + 1e-6);
   const double phi0 = merit(rho);
   const double slope = meritDirectionalDerivative(rho);
-  const double kkt0 = kkt_error_;
+  const double kkt0 = barrier_kkt_error_;
   // Near the solution the merit decrease falls below round-off; a step that reduces the KKT error itself
   // is then accepted too (the second criterion of a filter on (merit, KKT error)).
   const double roundoff = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + std::abs(phi0));
-  for (double alpha = 1.0; alpha >= options_.min_step; alpha *= options_.backtracking) {
-    applyStep(problem_->robot(), solution_, direction_, alpha, trial_, scratch_);
+  for (double alpha = max_step_primal_; alpha >= options_.min_step; alpha *= options_.backtracking) {
+    applyStep(problem_->robot(), solution_, direction_, alpha, max_step_dual_, trial_, scratch_);
     evaluateAt(trial_, exact_hessian_active_);
     const double phi = merit(rho);
     const bool armijo = phi <= phi0 + options_.armijo * alpha * std::min(slope, 0.0) + roundoff;
-    const bool kkt_decrease = kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
+    const bool kkt_decrease = barrier_kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
     if (!options_.line_search || armijo || kkt_decrease) {
       std::swap(solution_, trial_);
       return alpha;
@@ -241,19 +334,35 @@ SolverResult Solver::solve() {
   result.history.reserve(options_.max_iterations + 1);
   if (options_.verbose) printIterationHeader(*problem_, options_);
   double rho = 0;
+  const bool interior_point = problem_->hasInequalities();
+  barrier_ = options_.barrier_init;
   evaluate();
   for (int k = 0;; ++k) {
-    IterationStats stats{k, cost_, kkt_error_, primal_residual_, dual_residual_, 0.0, 0.0, false};
+    if (interior_point && options_.barrier_update == BarrierUpdate::Monotone) updateBarrier();
+    // With a fixed barrier the solve targets the barrier subproblem's KKT conditions.
+    const bool fixed_barrier = interior_point && options_.barrier_update == BarrierUpdate::Fixed;
+    const double kkt = fixed_barrier ? barrier_kkt_error_ : kkt_error_;
+    IterationStats stats{k,
+                         cost_,
+                         kkt,
+                         primal_residual_,
+                         dual_residual_,
+                         0.0,
+                         0.0,
+                         false,
+                         interior_point ? barrier_ : 0.0,
+                         0.0,
+                         max_violation_};
     if (!exact_hessian_active_ && options_.switch_to_exact_hessian && contractsSlowly(result.history)) {
       exact_hessian_active_ = true;
       evaluateAt(solution_, true);  // same iterate and residuals, now with β^T ∇²ID in the Hessian
     }
     stats.exact_hessian = exact_hessian_active_;
     bool stop = true;
-    if (!std::isfinite(kkt_error_)) {
+    if (!std::isfinite(kkt)) {
       result.status = SolverStatus::NumericalFailure;
       result.reason = "the KKT residual is not finite (NaN or inf in the dynamics or costs)";
-    } else if (kkt_error_ <= options_.kkt_tolerance) {
+    } else if (kkt <= options_.kkt_tolerance) {
       result.status = SolverStatus::Converged;
       result.reason = "KKT error below tolerance";
       riccati_.backward();  // feedback gain at the solution itself
@@ -265,6 +374,7 @@ SolverResult Solver::solve() {
       result.reason = reason_;
     } else {
       stats.step_size = lineSearch(rho);
+      stats.step_size_dual = stats.step_size > 0 ? max_step_dual_ : 0.0;
       if (stats.step_size == 0) {
         result.status = SolverStatus::LineSearchFailed;
         result.reason = "no step size above min_step decreases the merit function";
@@ -278,8 +388,11 @@ SolverResult Solver::solve() {
     if (options_.verbose) printIterationRow(stats);
     if (stop) break;
   }
-  result.kkt_error = kkt_error_;
+  result.kkt_error =
+      interior_point && options_.barrier_update == BarrierUpdate::Fixed ? barrier_kkt_error_ : kkt_error_;
   result.cost = cost_;
+  result.barrier = interior_point ? barrier_ : 0.0;
+  result.max_violation = max_violation_;
   result.primal_residual = primal_residual_;
   result.dual_residual = dual_residual_;
   result.solve_time_ms = elapsed_ms();

@@ -8,8 +8,9 @@ namespace {
 const Vector kEmpty;  // a and u of the terminal stage
 }  // namespace
 
-StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_terms, bool terminal)
-    : robot(robot.createData()) {
+StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_terms,
+                           const std::vector<ConstraintPtr>& constraints, bool terminal)
+    : robot(robot.createData()), ineq(constraints, terminal ? 2 * robot.nv() : 4 * robot.nv()) {
   const int n = robot.nv();
   const int ny = terminal ? 2 * n : 4 * n;
   for (const auto& c : cost_terms) {
@@ -28,6 +29,8 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
   condensing_factor = Matrix::Zero(3 * n, n);
   gu_plus_Huu_e = Vector::Zero(n);
   beta_dt = Vector::Zero(n);
+  // Inequalities other than boxes fill off-diagonal blocks of H: then it is cleared and added in full.
+  hessian_coupled = !ineq.block_diagonal;
 }
 
 namespace {
@@ -39,7 +42,7 @@ void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
   data.g.setZero();
   if (data.hessian_coupled) {
     data.H.setZero();
-    data.hessian_coupled = false;
+    data.hessian_coupled = !data.ineq.block_diagonal;
     return;
   }
   for (int k = 0; k < num_variables; ++k) data.H.block(k * n, k * n, n, n).setZero();
@@ -101,6 +104,14 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
   La.noalias() = dt * product<NV>(cols(D, 2).transpose(), beta);
   La += ga + dt * gamma_next;
   Lu = gu - dt * beta;
+  const bool has_inequalities = data.ineq.m > 0;
+  if (has_inequalities) {  // + Δτ J^T ν of (6) in (9)–(11)
+    const ConstMapMatrix<NZ, 1> g_nu(data.ineq.g_nu.data(), 3 * n);
+    Lq += g_nu.template segment<NV>(0, n);
+    Lv += g_nu.template segment<NV>(n, n);
+    La += g_nu.template segment<NV>(2 * n, n);
+    Lu += ConstMapMatrix<NV, 1>(data.ineq.g_nu.data() + 3 * n, n);
+  }
 
   // Condensing (21)–(22). Each cost depends on one variable and ID does not depend on u, so L_zu = 0 for
   // z in (q, v, a): only ID_ỹ^T L_uu ID_ỹ and ID_ỹ^T (L_u + L_uu (ID - u)) remain. Solving for the new
@@ -128,10 +139,24 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
   } else {  // the cost Hessian is block diagonal (each cost depends on one variable)
     for (int k = 0; k < 3; ++k) block(Q, k, k) += Hyy.template block<NV, NV>(k * n, k * n, n, n);
   }
+  // The inequalities' condensed slacks and duals (L̄ of the paper) add to the gradient over (q, v, a, u).
   gu_plus_Huu_e = gu;
-  gu_plus_Huu_e.noalias() += product<NV>(Huu, e);
   h = data.g.head(3 * n);
+  if (has_inequalities) {
+    gu_plus_Huu_e += ConstMapMatrix<NV, 1>(data.ineq.barrier_gradient.data() + 3 * n, n);
+    h += ConstMapMatrix<NZ, 1>(data.ineq.barrier_gradient.data(), 3 * n);
+  }
+  gu_plus_Huu_e.noalias() += product<NV>(Huu, e);
   h.noalias() += product<NV>(D.transpose(), gu_plus_Huu_e);
+  if (data.ineq.couples_controls) {
+    // An inequality coupling u with (q, v, a) makes L_zu non-zero: the general terms of (21)/(22),
+    // ID^T L_uz + L_zu ID and L_zu (ID - u).
+    const ConstMapBlock<NZ, NV> Hyu(data.H.data() + 3 * n * ld, 3 * n, n, Eigen::OuterStride<>(ld));
+    MapMatrix<NZ, NZ> Q_full(lq.H.data(), 3 * n, 3 * n);
+    Q_full.noalias() += Hyu * D;
+    Q_full.noalias() += D.transpose() * Hyu.transpose();
+    h.noalias() += Hyu * e;
+  }
 }
 
 /// (19) and (16) of stage i on fixed-size views.
@@ -154,9 +179,17 @@ void expandStageImpl(int nv, double dt, const StageKKTData& data, int i, Directi
   du.noalias() += product<NV>(D.template leftCols<NV>(n), dq);
   du.noalias() += product<NV>(D.template middleCols<NV>(n, n), dv);
   du.noalias() += product<NV>(D.template rightCols<NV>(n), da);
-  // (16): β⁺ Δτ = L_u + L_uu Δu with L_u = g_u - β Δτ, i.e. the new multiplier is (g_u + L_uu Δu) / Δτ.
+  // (16): β⁺ Δτ = L_u + L_uu Δu with L_u = g_u - β Δτ, i.e. the new multiplier is (g_u + L_uu Δu) / Δτ
+  // (g_u and L_uu including the inequalities' condensed terms, and L_uz Δz if they couple u with z).
   beta = gu;
+  if (data.ineq.m > 0) beta += ConstMapMatrix<NV, 1>(data.ineq.barrier_gradient.data() + 3 * n, n);
   beta.noalias() += product<NV>(Huu, du);
+  if (data.ineq.couples_controls) {
+    const ConstMapBlock<NZ, NV> Hyu(data.H.data() + 3 * n * ld, 3 * n, n, Eigen::OuterStride<>(ld));
+    beta.noalias() += Hyu.template topRows<NV>(n).transpose() * dq;
+    beta.noalias() += Hyu.template middleRows<NV>(n, n).transpose() * dv;
+    beta.noalias() += Hyu.template bottomRows<NV>(n).transpose() * da;
+  }
   beta /= dt;
 }
 
@@ -168,7 +201,7 @@ void stationarityAndCondensing(int n, double dt, const Solution& s, int i, Stage
 }  // namespace
 
 void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
-                   bool exact_hessian) {
+                   bool exact_hessian, double barrier) {
   const Robot& robot = problem.robot();
   const int n = robot.nv();
   const double dt = problem.timeStep();
@@ -177,12 +210,15 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
   robot.rneaDerivatives(data.robot, q, v, a, data.dID);
   data.id_residual = data.robot.pin.tau - u;
 
-  data.cost = evaluateCosts(problem.runningCosts(i), robot, StagePoint{q, v, a, u}, dt, 4, data);
+  const StagePoint y{q, v, a, u};
+  data.cost = evaluateCosts(problem.runningCosts(i), robot, y, dt, 4, data);
   if (exact_hessian) {
     data.beta_dt = dt * s.beta[i];
     robot.addInverseDynamicsHessian(data.robot, q, v, a, data.beta_dt, data.H.topLeftCorner(3 * n, 3 * n));
     data.hessian_coupled = true;
   }
+  evaluateInequalities(problem.runningConstraints(i), robot, y, s.s[i], s.nu[i], barrier, dt, data.ineq,
+                       data.H);
 
   // (4): δ(q_i, q_{i+1}) + v_i Δτ and v_i - v_{i+1} + a_i Δτ.
   auto rq = data.state_residual.head(n);
@@ -201,26 +237,41 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
 }
 
 void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Eigen::MatrixXd& H_N,
-                      Eigen::VectorXd& h_N) {
+                      Eigen::VectorXd& h_N, double barrier) {
   const Robot& robot = problem.robot();
   const int n = robot.nv();
   const int N = problem.numStages();
-  data.cost =
-      evaluateCosts(problem.terminalCosts(), robot, StagePoint{s.q[N], s.v[N], kEmpty, kEmpty}, 1.0, 2, data);
+  const StagePoint y{s.q[N], s.v[N], kEmpty, kEmpty};
+  data.cost = evaluateCosts(problem.terminalCosts(), robot, y, 1.0, 2, data);
+  evaluateInequalities(problem.terminalConstraints(), robot, y, s.s[N], s.nu[N], barrier, 1.0, data.ineq,
+                       data.H);
   // (8) with δ_{q_N}(q_{N-1}, q_N) = -I.
   data.Lq = data.g.head(n) - s.lambda[N];
   data.Lv = data.g.tail(n) - s.gamma[N];
   H_N = data.H;
   h_N = data.g;
+  if (data.ineq.m > 0) {
+    data.Lq += data.ineq.g_nu.head(n);
+    data.Lv += data.ineq.g_nu.tail(n);
+    h_N += data.ineq.barrier_gradient;
+  }
   data.primal_squared = 0;
   data.dual_squared = data.Lq.squaredNorm() + data.Lv.squaredNorm();
   data.constraint_l1 = 0;
 }
 
-void expandStage(const Problem& problem, int i, const StageKKTData& data, Direction& d) {
+void expandStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, Direction& d) {
   const int n = problem.robot().nv();
   internal::dispatchNv(
       n, [&](auto nv) { expandStageImpl<decltype(nv)::value>(n, problem.timeStep(), data, i, d); });
+  expandInequalities(problem.runningConstraints(i), StagePoint{d.dq[i], d.dv[i], d.da[i], d.du[i]}, s.nu[i],
+                     data.ineq, d.ds[i], d.dnu[i]);
+}
+
+void expandTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Direction& d) {
+  const int N = problem.numStages();
+  expandInequalities(problem.terminalConstraints(), StagePoint{d.dq[N], d.dv[N], kEmpty, kEmpty}, s.nu[N],
+                     data.ineq, d.ds[N], d.dnu[N]);
 }
 
 void initialStateResidual(const Problem& problem, const Solution& s, Vector& residual) {

@@ -38,6 +38,7 @@ function(kido_add_test name)
 endfunction()
 
 kido_add_test(test_derivatives)
+kido_add_test(test_constraints)
 kido_add_test(test_newton_direction)
 kido_add_test(test_solver)
 kido_add_test(test_allocation)

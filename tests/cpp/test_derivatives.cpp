@@ -327,7 +327,7 @@ TEST(StateEquation, LinearisationIsTheRiccatiDynamics) {
       const kido::Solution s0 = randomSolution(robot, spec.N, rng);
       for (int i = 0; i < spec.N; ++i) {
         SCOPED_TRACE(label + ", seed " + std::to_string(seed) + ", stage " + std::to_string(i));
-        kido::StageKKTData data(robot, problem->runningCosts(i), false);
+        kido::StageKKTData data(robot, problem->runningCosts(i), problem->runningConstraints(i), false);
         kido::LQStage lq(n);
         auto residual = [&](const kido::Solution& s) -> Vector {
           kido::evaluateStage(*problem, i, s, data, lq);

@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "kido/ocp/constraint.hpp"
 #include "kido/ocp/cost.hpp"
 
 namespace kido {
@@ -24,6 +25,14 @@ class Problem {
   void addTerminalCost(CostPtr cost);
   void clearCosts();
 
+  /// Adds an inequality g(y) <= 0 to every stage 0..N-1 (joint, velocity, torque, acceleration limits, ...).
+  void addRunningConstraint(ConstraintPtr constraint);
+  /// Adds it to stage i only (0 <= i < N), e.g. for per-stage bounds.
+  void addRunningConstraint(ConstraintPtr constraint, int stage);
+  /// Adds an inequality on (q_N, v_N); it must not depend on a or u.
+  void addTerminalConstraint(ConstraintPtr constraint);
+  void clearConstraints();
+
   /// Initial state (q̄, v̄) of (3). Throws on wrong sizes or non-finite values.
   void setInitialState(const Vector& q0, const Vector& v0);
 
@@ -36,18 +45,28 @@ class Problem {
   const Vector& initialVelocity() const { return v0_; }
   const std::vector<CostPtr>& runningCosts(int stage) const { return running_costs_[stage]; }
   const std::vector<CostPtr>& terminalCosts() const { return terminal_costs_; }
+  const std::vector<ConstraintPtr>& runningConstraints(int stage) const {
+    return running_constraints_[stage];
+  }
+  const std::vector<ConstraintPtr>& terminalConstraints() const { return terminal_constraints_; }
+  /// Number of scalar inequalities at stage i (i == N: terminal).
+  int numInequalities(int stage) const;
+  bool hasInequalities() const;
   bool needsKinematics(int stage) const;  ///< stage == N for the terminal stage
-  /// Increases whenever costs are added or removed, so solvers can rebuild their workspaces.
+  /// Increases whenever costs or constraints are added or removed, so solvers can rebuild their workspaces.
   unsigned long structureVersion() const { return version_; }
 
  private:
   void checkCost(const CostPtr& cost) const;
+  void checkConstraint(const ConstraintPtr& constraint) const;
   std::shared_ptr<const Robot> robot_;
   double horizon_;
   int num_stages_;
   Vector q0_, v0_;
   std::vector<std::vector<CostPtr>> running_costs_;
   std::vector<CostPtr> terminal_costs_;
+  std::vector<std::vector<ConstraintPtr>> running_constraints_;
+  std::vector<ConstraintPtr> terminal_constraints_;
   unsigned long version_ = 0;
 };
 

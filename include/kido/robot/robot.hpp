@@ -83,6 +83,11 @@ class Robot {
   Vector randomConfiguration() const;
   Vector lowerPositionLimit() const { return model_->lowerPositionLimit; }
   Vector upperPositionLimit() const { return model_->upperPositionLimit; }
+  /// Velocity and torque limits from the URDF (pinocchio 4: lower = -upper for URDF models).
+  Vector lowerVelocityLimit() const { return model_->lowerVelocityLimit; }
+  Vector upperVelocityLimit() const { return model_->upperVelocityLimit; }
+  Vector lowerEffortLimit() const { return model_->lowerEffortLimit; }
+  Vector upperEffortLimit() const { return model_->upperEffortLimit; }
   /// Normalises q (unit quaternions, unit complex numbers of continuous joints).
   Vector normalize(const ConstVectorRef& q) const;
 

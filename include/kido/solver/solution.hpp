@@ -17,6 +17,7 @@ struct Solution {
   std::vector<Vector> a, u;           ///< N
   std::vector<Vector> beta;           ///< N
   std::vector<Vector> lambda, gamma;  ///< N + 1
+  std::vector<Vector> s, nu;          ///< N + 1: slacks and duals of the inequalities (7), (12); size m_i
 };
 
 /// Newton direction of the primal variables and the new multipliers (full values, not increments: with a
@@ -29,15 +30,16 @@ struct Direction {
   std::vector<Vector> da, du;         ///< N
   std::vector<Vector> beta;           ///< N
   std::vector<Vector> lambda, gamma;  ///< N + 1
+  std::vector<Vector> ds, dnu;        ///< N + 1: increments of the slacks and duals
 };
 
 /// Throws std::invalid_argument unless the solution has N stages of the robot's sizes with finite entries.
 void checkSolution(const Solution& s, const Robot& robot, int num_stages);
 
-/// y ← y ⊕ α Δy for the primal variables (integrate on the configuration manifold) and
-/// μ ← μ + α (μ⁺ − μ) for the multipliers (Algorithm 1, lines 11–16).
-/// `scratch` (size nv) keeps the call free of heap allocation.
-void applyStep(const Robot& robot, const Solution& from, const Direction& d, double alpha, Solution& to,
-               Vector& scratch);
+/// y ← y ⊕ α Δy for the primal variables (integrate on the configuration manifold) and the slacks,
+/// μ ← μ + α (μ⁺ − μ) for the equality multipliers (Algorithm 1, lines 11–16) and ν ← ν + α_dual Δν for the
+/// inequality duals (the interior point's separate dual step). `scratch` (size nv) keeps it allocation-free.
+void applyStep(const Robot& robot, const Solution& from, const Direction& d, double alpha, double alpha_dual,
+               Solution& to, Vector& scratch);
 
 }  // namespace kido

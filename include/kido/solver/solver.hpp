@@ -16,6 +16,12 @@ namespace kido {
 enum class SolverStatus { Converged, MaxIterations, LineSearchFailed, NumericalFailure };
 const char* toString(SolverStatus status);
 
+/// How the interior point's barrier ε evolves (only matters for problems with inequalities).
+enum class BarrierUpdate {
+  Monotone,  ///< Fiacco–McCormick as in Ipopt: decrease ε once its barrier problem is solved to κ_ε ε
+  Fixed,     ///< ε = barrier_init throughout (MPC with one Newton step per control period)
+};
+const char* toString(BarrierUpdate update);
 struct SolverOptions {
   int max_iterations = 300;     ///< Gauss-Newton converges linearly: a few of the paper's trials need ~200
   double kkt_tolerance = 1e-8;  ///< stop when the l2 norm of the KKT residual is at most this
@@ -36,6 +42,14 @@ struct SolverOptions {
   /// converges in a few iterations from there. Off for the paper's pure Gauss-Newton method.
   bool switch_to_exact_hessian = true;
   double slow_contraction = 0.7;  ///< in (0, 1)
+
+  // --- interior point (problems with inequality constraints) ------------------------------------
+  double barrier_init = 0.1;  ///< ε at the start of solve() (and the fixed ε of BarrierUpdate::Fixed)
+  BarrierUpdate barrier_update = BarrierUpdate::Monotone;
+  double barrier_kkt_factor = 10;  ///< κ_ε: ε decreases once the barrier problem's KKT error <= κ_ε ε
+  double barrier_decrease = 0.2;  ///< κ_μ of ε ← max(ε_min, min(κ_μ ε, ε^θ)), ε_min = kkt_tolerance / 10
+  double barrier_superlinear = 1.5;     ///< θ
+  double fraction_to_boundary = 0.995;  ///< τ: s and ν keep at least (1 - τ) of their value per step
   /// Throws std::invalid_argument on out-of-range values.
   void check() const;
 };
@@ -49,6 +63,9 @@ struct IterationStats {
   double step_size = 0;        ///< step taken after this iterate (0 on the last row)
   double time_ms = 0;          ///< wall time since the start of solve()
   bool exact_hessian = false;  ///< the step from this iterate used the exact Hessian
+  double barrier = 0;          ///< ε at this iterate (0 without inequalities)
+  double step_size_dual = 0;   ///< step of the inequality duals ν (fraction to the boundary)
+  double max_violation = 0;    ///< largest violation of an inequality g(y) <= 0 at this iterate
 };
 
 struct SolverResult {
@@ -60,6 +77,8 @@ struct SolverResult {
   double primal_residual = 0;
   double dual_residual = 0;
   double solve_time_ms = 0;
+  double barrier = 0;        ///< final ε (0 without inequalities)
+  double max_violation = 0;  ///< largest violation of an inequality g(y) <= 0 at the result
   std::vector<IterationStats> history;
   bool converged() const { return status == SolverStatus::Converged; }
 };
@@ -92,6 +111,11 @@ class Solver {
   const StageKKTData& stageData(int i) const { return *stages_[i]; }
   const RiccatiRecursion& riccati() const { return riccati_; }
   double kktError() const { return kkt_error_; }
+  /// KKT error of the barrier subproblem (complementarity s∘ν - ε instead of s∘ν).
+  double barrierKktError() const { return barrier_kkt_error_; }
+  double barrier() const { return barrier_; }
+  void setBarrier(double barrier);  ///< ε for evaluate()/computeDirection() outside solve()
+  double maxViolation() const { return max_violation_; }
   double primalResidual() const { return primal_residual_; }
   double dualResidual() const { return dual_residual_; }
   double cost() const { return cost_; }
@@ -107,6 +131,10 @@ class Solver {
   void evaluateAt(const Solution& s, bool exact_hessian);
   bool gaussNewtonDirection();  // fallback of the exact Hessian: re-linearise without β^T ∇²ID
   bool contractsSlowly(const std::vector<IterationStats>& history) const;
+  void initializeSlacks();
+  bool slacksValid() const;
+  void updateBarrier();
+  void fractionToBoundary();
   double merit(double rho) const;
   double meritDirectionalDerivative(double rho) const;
   double lineSearch(double& rho);
@@ -122,6 +150,8 @@ class Solver {
   std::vector<Vector> x_, w_, costate_;
   Vector scratch_;
   bool exact_hessian_active_ = false;  // options_.exact_hessian, or switched on by slow contraction
+  double barrier_ = 0, barrier_kkt_error_ = 0, barrier_cost_ = 0, max_violation_ = 0;
+  double max_step_primal_ = 1, max_step_dual_ = 1;  // fraction-to-boundary limits of the last direction
   double kkt_error_ = 0, primal_residual_ = 0, dual_residual_ = 0, cost_ = 0, constraint_l1_ = 0;
   std::string reason_;
 };

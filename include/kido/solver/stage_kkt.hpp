@@ -9,12 +9,14 @@
 #include "kido/ocp/problem.hpp"
 #include "kido/riccati/riccati.hpp"
 #include "kido/solver/solution.hpp"
+#include "kido/solver/stage_inequalities.hpp"
 
 namespace kido {
 
 /// All workspace of one stage: robot data, cost data, derivatives, KKT residuals.
 struct StageKKTData {
-  StageKKTData(const Robot& robot, const std::vector<CostPtr>& costs, bool terminal);
+  StageKKTData(const Robot& robot, const std::vector<CostPtr>& costs,
+               const std::vector<ConstraintPtr>& constraints, bool terminal);
 
   RobotData robot;
   std::vector<std::unique_ptr<CostData>> costs;
@@ -33,7 +35,9 @@ struct StageKKTData {
   Vector gu_plus_Huu_e;      ///< L_u + L_uu (ID - u)
   Vector beta_dt;            ///< β_i Δτ, weights of the exact inverse-dynamics Hessian
 
-  double primal_squared = 0;  ///< squared norm of this stage's constraint residuals
+  StageInequalityData ineq;  ///< slacks/duals of the inequalities (interior point), condensed into H, g
+
+  double primal_squared = 0;  ///< squared norm of this stage's equality-constraint residuals
   double dual_squared = 0;    ///< squared norm of this stage's stationarity residuals
   double constraint_l1 = 0;   ///< l1 norm of the constraint residuals (merit function)
 };
@@ -42,15 +46,18 @@ struct StageKKTData {
 /// and the condensed Hessian (21) and gradient (22) written into the LQ stage together with b_i of (18).
 /// With exact_hessian, the Lagrangian Hessian also gets the inverse-dynamics term β_i^T ∇²ID Δτ that the
 /// paper's Gauss-Newton approximation drops.
+/// barrier: the interior point's ε for the inequalities of the stage (if any).
 void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
-                   bool exact_hessian = false);
+                   bool exact_hessian = false, double barrier = 0);
 
 /// Terminal stage: φ, its derivatives and (8); H_N, h_N of the LQ subproblem.
 void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Eigen::MatrixXd& H_N,
-                      Eigen::VectorXd& h_N);
+                      Eigen::VectorXd& h_N, double barrier = 0);
 
-/// Recovers Δu_i from (19) and the new β_i from (16) once Δq_i, Δv_i, Δa_i are known.
-void expandStage(const Problem& problem, int i, const StageKKTData& data, Direction& d);
+/// Recovers Δu_i from (19), the new β_i from (16), and Δs_i, Δν_i once Δq_i, Δv_i, Δa_i are known.
+void expandStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, Direction& d);
+/// Δs_N, Δν_N of the terminal inequalities.
+void expandTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Direction& d);
 
 /// Residual of the initial-state constraint (3) and Δx_0 that satisfies its linearisation (17).
 void initialStateResidual(const Problem& problem, const Solution& s, Vector& residual);

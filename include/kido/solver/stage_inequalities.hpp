@@ -1,0 +1,59 @@
+#pragma once
+// The primal-dual interior point method on one stage's inequalities g(y) <= 0, the paper's (6)/(7)/(12):
+// slacks s > 0 with g + s = 0 and duals ν > 0 with s∘ν = ε. Linearising (7) and (12) gives
+//   Δs = -(g + s) - J Δy,   ν⁺ = ν + Δν = ε/s + σ∘(g + s) + σ∘(J Δy),   σ = ν/s,
+// so Δs and Δν are eliminated stage by stage: the stage Hessian gains scale·J^T diag(σ) J and the condensed
+// gradient scale·J^T (ε/s + σ∘(g + s)) (the paper's L̄). With scale = Δτ on running stages, as (6) enters
+// the Lagrangian multiplied by Δτ; 1 on the terminal stage.
+
+#include <memory>
+#include <vector>
+
+#include "kido/ocp/constraint.hpp"
+
+namespace kido {
+
+struct StageInequalityData {
+  StageInequalityData(const std::vector<ConstraintPtr>& constraints, int ny);
+
+  std::vector<std::unique_ptr<ConstraintData>> data;  ///< one per constraint
+  std::vector<int> offset;                            ///< first row of each constraint in the stacked vectors
+  int m = 0;                                          ///< scalar inequalities of the stage
+  bool block_diagonal = true;     ///< J^T D J only touches diagonal blocks of the stage Hessian (boxes)
+  bool couples_controls = false;  ///< J^T D J couples u with (q, v, a)
+
+  Vector g;                 ///< stacked g(y)
+  Vector residual;          ///< g + s, (7)
+  Vector sigma;             ///< ν / s
+  Vector nu_constant;       ///< ε/s + σ∘(g + s): ν⁺ = nu_constant + σ∘(J Δy)
+  Vector Jdy;               ///< J Δy
+  Vector g_nu;              ///< scale·J^T ν (size ny): the inequality term of the stationarity residuals
+  Vector barrier_gradient;  ///< scale·J^T nu_constant (size ny): the condensed gradient term
+
+  double residual_squared = 0;                 ///< |scale (g + s)|², part of the primal residual
+  double complementarity_squared = 0;          ///< |scale s∘ν|²: (12) of the original problem (ε = 0)
+  double barrier_complementarity_squared = 0;  ///< |scale (s∘ν - ε)|²: (12) of the barrier subproblem
+  double barrier_value = 0;                    ///< -ε scale Σ log s, the barrier term of the merit function
+  double residual_l1 = 0;                      ///< |scale (g + s)|_1, for the merit function
+  double max_violation = 0;                    ///< max(0, max_k g_k): how far y is outside g(y) <= 0
+};
+
+/// g at y, the residuals and the condensed terms for barrier ε; adds scale·J^T diag(σ) J to the stage
+/// Hessian H. s and ν must be > 0.
+void evaluateInequalities(const std::vector<ConstraintPtr>& constraints, const Robot& robot,
+                          const StagePoint& y, const Vector& s, const Vector& nu, double barrier,
+                          double scale, StageInequalityData& d, MatrixRef H);
+
+/// Δs and Δν from the primal direction Δy (Algorithm 1's expansion, for the inequalities).
+void expandInequalities(const std::vector<ConstraintPtr>& constraints, const StagePoint& dy, const Vector& nu,
+                        StageInequalityData& d, Vector& ds, Vector& dnu);
+
+/// Slacks and duals for a start from y: s = max(-g(y), s_min), ν = ε / s, so s, ν > 0 even where y violates
+/// the constraints (the residual g + s then starts non-zero: an infeasible start).
+void initializeSlacks(const std::vector<ConstraintPtr>& constraints, const Robot& robot, const StagePoint& y,
+                      double barrier, StageInequalityData& d, Vector& s, Vector& nu);
+
+/// Largest step α <= 1 with x + α Δx >= (1 - τ) x componentwise (the fraction-to-boundary rule).
+double fractionToBoundary(const Vector& x, const Vector& dx, double tau);
+
+}  // namespace kido

@@ -1,0 +1,232 @@
+#include "kido/ocp/constraint.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace kido {
+
+Inequality::Inequality(std::string name, int nv, int dimension)
+    : name_(std::move(name)), nv_(nv), dimension_(dimension) {}
+
+std::unique_ptr<ConstraintData> Inequality::createData() const {
+  return std::make_unique<ConstraintData>(dimension_);
+}
+
+Matrix Inequality::denseJacobian(const ConstraintData& data, int ny) const {
+  Matrix J = Matrix::Zero(dimension_, ny);
+  Vector row(ny), w = Vector::Zero(dimension_);
+  for (int k = 0; k < dimension_; ++k) {
+    row.setZero();
+    w[k] = 1;
+    addJacobianTransposeTimes(data, w, 1.0, row);
+    w[k] = 0;
+    J.row(k) = row.transpose();
+  }
+  return J;
+}
+
+// --- BoxConstraint ----------------------------------------------------------------------------------
+
+
+int BoxConstraint::countFinite(const Vector& lower, const Vector& upper) {
+  int m = 0;
+  for (Eigen::Index j = 0; j < lower.size(); ++j) m += std::isfinite(lower[j]) + std::isfinite(upper[j]);
+  return m;
+}
+
+void BoxConstraint::checkBounds(const Vector& lower, const Vector& upper) const {
+  const std::string what = "kido." + name();
+  const int n = nv();
+  if (lower.size() != n || upper.size() != n) {
+    std::ostringstream msg;
+    msg << what << ": lower and upper must have size nv = " << n << ", got " << lower.size() << " and "
+        << upper.size();
+    throw std::invalid_argument(msg.str());
+  }
+  for (int j = 0; j < n; ++j) {
+    if (std::isnan(lower[j]) || std::isnan(upper[j]) || lower[j] == INFINITY || upper[j] == -INFINITY) {
+      std::ostringstream msg;
+      msg << what << ": bound " << j << " is NaN or an infinite bound on the wrong side (lower " << lower[j]
+          << ", upper " << upper[j] << "); use -inf/+inf for no bound";
+      throw std::invalid_argument(msg.str());
+    }
+    if (lower[j] > upper[j]) {
+      std::ostringstream msg;
+      msg << what << ": infeasible bounds at entry " << j << ": lower " << lower[j] << " > upper "
+          << upper[j];
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
+BoxConstraint::BoxConstraint(std::string name, const Robot& robot, StageVariable variable,
+                             const Vector& lower, const Vector& upper)
+    : Inequality(std::move(name), robot.nv(), countFinite(lower, upper)), variable_(variable) {
+  if (variable == StageVariable::q && robot.nq() != robot.nv())
+    throw std::invalid_argument(
+        "kido." + this->name() +
+        ": bounds on q need a robot whose configuration is a plain vector (nq == nv); "
+        "this one has continuous joints");
+  checkBounds(lower, upper);
+  lower_ = lower;
+  upper_ = upper;
+  for (int j = 0; j < nv(); ++j)
+    if (std::isfinite(upper[j])) upper_index_.push_back(j);
+  for (int j = 0; j < nv(); ++j)
+    if (std::isfinite(lower[j])) lower_index_.push_back(j);
+}
+
+void BoxConstraint::setBounds(const Vector& lower, const Vector& upper) {
+  checkBounds(lower, upper);
+  for (int j = 0; j < nv(); ++j)
+    if (std::isfinite(lower[j]) != std::isfinite(lower_[j]) ||
+        std::isfinite(upper[j]) != std::isfinite(upper_[j]))
+      throw std::invalid_argument(
+          "kido." + name() +
+          ".set_bounds: the set of finite bounds must not change (it fixes the number of "
+          "constraints); build a new constraint instead");
+  lower_ = lower;
+  upper_ = upper;
+}
+
+const Vector& BoxConstraint::select(const StagePoint& y) const {
+  switch (variable_) {
+    case StageVariable::q:
+      return y.q;
+    case StageVariable::v:
+      return y.v;
+    case StageVariable::a:
+      return y.a;
+    case StageVariable::u:
+      return y.u;
+  }
+  return y.q;
+}
+
+void BoxConstraint::calc(ConstraintData& data, const Robot&, const StagePoint& y) const {
+  const Vector& x = select(y);
+  int k = 0;
+  for (int j : upper_index_) data.g[k++] = x[j] - upper_[j];
+  for (int j : lower_index_) data.g[k++] = lower_[j] - x[j];
+}
+
+void BoxConstraint::addJacobianTransposeTimes(const ConstraintData&, const ConstVectorRef& w, double scale,
+                                              VectorRef gradient) const {
+  const int offset = static_cast<int>(variable_) * nv();
+  int k = 0;
+  for (int j : upper_index_) gradient[offset + j] += scale * w[k++];
+  for (int j : lower_index_) gradient[offset + j] -= scale * w[k++];
+}
+
+void BoxConstraint::addWeightedGramian(const ConstraintData&, const ConstVectorRef& d, double scale,
+                                       MatrixRef H) const {
+  const int offset = static_cast<int>(variable_) * nv();
+  int k = 0;
+  for (int j : upper_index_) H(offset + j, offset + j) += scale * d[k++];
+  for (int j : lower_index_) H(offset + j, offset + j) += scale * d[k++];
+}
+
+void BoxConstraint::jacobianTimes(const ConstraintData&, const StagePoint& dy, VectorRef out) const {
+  const Vector& dx = select(dy);
+  int k = 0;
+  for (int j : upper_index_) out[k++] = dx[j];
+  for (int j : lower_index_) out[k++] = -dx[j];
+}
+
+std::shared_ptr<BoxConstraint> makePositionLimits(const Robot& robot, const Vector& lower,
+                                                  const Vector& upper) {
+  return std::make_shared<BoxConstraint>("PositionLimits", robot, StageVariable::q, lower, upper);
+}
+std::shared_ptr<BoxConstraint> makeVelocityLimits(const Robot& robot, const Vector& lower,
+                                                  const Vector& upper) {
+  return std::make_shared<BoxConstraint>("VelocityLimits", robot, StageVariable::v, lower, upper);
+}
+std::shared_ptr<BoxConstraint> makeAccelerationLimits(const Robot& robot, const Vector& lower,
+                                                      const Vector& upper) {
+  return std::make_shared<BoxConstraint>("AccelerationLimits", robot, StageVariable::a, lower, upper);
+}
+std::shared_ptr<BoxConstraint> makeTorqueLimits(const Robot& robot, const Vector& lower,
+                                                const Vector& upper) {
+  return std::make_shared<BoxConstraint>("TorqueLimits", robot, StageVariable::u, lower, upper);
+}
+
+// --- AffineInequality -------------------------------------------------------------------------------
+
+namespace {
+struct AffineData : ConstraintData {
+  AffineData(int m, int ny) : ConstraintData(m), scaled_C(Matrix::Zero(m, ny)) {}
+  mutable Matrix scaled_C;  // diag(d) C, workspace of addWeightedGramian (keeps it allocation-free)
+};
+}  // namespace
+
+std::unique_ptr<ConstraintData> AffineInequality::createData() const {
+  return std::make_unique<AffineData>(dimension(), static_cast<int>(C_.cols()));
+}
+
+AffineInequality::AffineInequality(const Robot& robot, const Matrix& C, const Vector& d)
+    : Inequality("AffineInequality", robot.nv(), static_cast<int>(C.rows())), C_(C) {
+  const int n = robot.nv();
+  if (C.cols() != 4 * n && C.cols() != 2 * n) {
+    std::ostringstream msg;
+    msg << "kido.AffineInequality: C must have 4 nv = " << 4 * n
+        << " columns (q, v, a, u) or 2 nv = " << 2 * n << " (q, v), got " << C.cols();
+    throw std::invalid_argument(msg.str());
+  }
+  if (C.rows() < 1) throw std::invalid_argument("kido.AffineInequality: C has no rows");
+  if (!C.allFinite())
+    throw std::invalid_argument("kido.AffineInequality: C contains NaN or infinite entries");
+  if (robot.nq() != n && !C.leftCols(n).isZero(0))
+    throw std::invalid_argument(
+        "kido.AffineInequality: constraints on q need a robot whose configuration is a plain vector (nq == "
+        "nv)");
+  setBound(d);
+  if (C.cols() == 4 * n) {
+    const bool acts_on_u = !C.rightCols(n).isZero(0);
+    depends_on_controls_ = acts_on_u || !C.middleCols(2 * n, n).isZero(0);
+    for (Eigen::Index r = 0; r < C.rows(); ++r)
+      couples_controls_ =
+          couples_controls_ || (!C.row(r).tail(n).isZero(0) && !C.row(r).head(3 * n).isZero(0));
+  }
+}
+
+void AffineInequality::setBound(const Vector& d) {
+  checkVector(d, static_cast<int>(C_.rows()), "kido.AffineInequality: d");
+  d_ = d;
+}
+
+void AffineInequality::calc(ConstraintData& data, const Robot&, const StagePoint& y) const {
+  const int n = nv();
+  data.g = -d_;
+  data.g.noalias() += C_.leftCols(n) * y.q;
+  data.g.noalias() += C_.middleCols(n, n) * y.v;
+  if (C_.cols() == 4 * n) {
+    data.g.noalias() += C_.middleCols(2 * n, n) * y.a;
+    data.g.noalias() += C_.rightCols(n) * y.u;
+  }
+}
+
+void AffineInequality::addJacobianTransposeTimes(const ConstraintData&, const ConstVectorRef& w, double scale,
+                                                 VectorRef gradient) const {
+  gradient.head(C_.cols()).noalias() += scale * (C_.transpose() * w);
+}
+
+void AffineInequality::addWeightedGramian(const ConstraintData& data, const ConstVectorRef& d, double scale,
+                                          MatrixRef H) const {
+  const Eigen::Index ny = C_.cols();
+  Matrix& DC = static_cast<const AffineData&>(data).scaled_C;
+  DC.noalias() = (scale * d).asDiagonal() * C_;
+  H.topLeftCorner(ny, ny).noalias() += C_.transpose() * DC;
+}
+
+void AffineInequality::jacobianTimes(const ConstraintData&, const StagePoint& dy, VectorRef out) const {
+  const int n = nv();
+  out.noalias() = C_.leftCols(n) * dy.q;
+  out.noalias() += C_.middleCols(n, n) * dy.v;
+  if (C_.cols() == 4 * n) {
+    out.noalias() += C_.middleCols(2 * n, n) * dy.a;
+    out.noalias() += C_.rightCols(n) * dy.u;
+  }
+}
+
+}  // namespace kido
