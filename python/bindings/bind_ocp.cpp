@@ -6,6 +6,7 @@
 
 #include <sstream>
 
+#include "kido/ocp/constraint.hpp"
 #include "kido/ocp/frame_costs.hpp"
 #include "kido/ocp/problem.hpp"
 #include "kido/ocp/state_costs.hpp"
@@ -42,9 +43,68 @@ pinocchio::SE3 toPlacement(nb::handle placement) {
 
 Vector optionalVector(const std::optional<Vector>& v) { return v ? *v : Vector(); }
 
+/// Bounds given by the user or, where omitted, the robot's (URDF) defaults.
+Vector boundOr(const std::optional<Vector>& given, const Vector& fallback) {
+  return given ? *given : fallback;
+}
+
+void bindConstraints(nb::module_& m) {
+  nb::class_<Inequality>(
+      m, "Inequality",
+      "Base of inequality constraints g(y) <= 0 on one stage, handled by the interior point.")
+      .def_prop_ro("name", &Inequality::name)
+      .def_prop_ro("dimension", &Inequality::dimension, "Number of scalar inequalities.");
+  nb::class_<BoxConstraint, Inequality>(m, "BoxConstraint", "lower <= y_k <= upper on one stage variable.")
+      .def_prop_ro("variable", &BoxConstraint::variable)
+      .def_prop_ro("lower", &BoxConstraint::lower)
+      .def_prop_ro("upper", &BoxConstraint::upper)
+      .def("set_bounds", &BoxConstraint::setBounds, "lower"_a, "upper"_a,
+           "New bound values; which entries are finite must stay the same.");
+  const char* bounds_doc = "lower, upper: arrays of size nv (±inf for no bound); lower <= upper.";
+  nb::class_<PositionLimits, BoxConstraint>(m, "PositionLimits", "Joint position limits on q.")
+      .def(
+          "__init__",
+          [](PositionLimits* self, const Robot& robot, const std::optional<Vector>& lower,
+             const std::optional<Vector>& upper) {
+            new (self) PositionLimits(robot, boundOr(lower, robot.lowerPositionLimit()),
+                                      boundOr(upper, robot.upperPositionLimit()));
+          },
+          "robot"_a, "lower"_a = nb::none(), "upper"_a = nb::none(), bounds_doc);
+  nb::class_<VelocityLimits, BoxConstraint>(m, "VelocityLimits", "Joint velocity limits on v.")
+      .def(
+          "__init__",
+          [](VelocityLimits* self, const Robot& robot, const std::optional<Vector>& lower,
+             const std::optional<Vector>& upper) {
+            new (self) VelocityLimits(robot, boundOr(lower, robot.lowerVelocityLimit()),
+                                      boundOr(upper, robot.upperVelocityLimit()));
+          },
+          "robot"_a, "lower"_a = nb::none(), "upper"_a = nb::none(), bounds_doc);
+  nb::class_<AccelerationLimits, BoxConstraint>(m, "AccelerationLimits", "Joint acceleration bounds on a.")
+      .def(nb::init<const Robot&, const Vector&, const Vector&>(), "robot"_a, "lower"_a, "upper"_a,
+           bounds_doc);
+  nb::class_<TorqueLimits, BoxConstraint>(
+      m, "TorqueLimits", "Torque limits on u = ID(q, v, a) (condensed: no u in the Riccati recursion).")
+      .def(
+          "__init__",
+          [](TorqueLimits* self, const Robot& robot, const std::optional<Vector>& lower,
+             const std::optional<Vector>& upper) {
+            new (self) TorqueLimits(robot, boundOr(lower, robot.lowerEffortLimit()),
+                                    boundOr(upper, robot.upperEffortLimit()));
+          },
+          "robot"_a, "lower"_a = nb::none(), "upper"_a = nb::none(), bounds_doc);
+  nb::class_<AffineInequality, Inequality>(
+      m, "AffineInequality",
+      "C y <= d: C of shape (m, 4 nv) over (q, v, a, u), or (m, 2 nv) over (q, v) (also terminal).")
+      .def(nb::init<const Robot&, const Matrix&, const Vector&>(), "robot"_a, "C"_a, "d"_a)
+      .def_prop_ro("C", &AffineInequality::C)
+      .def_prop_rw(
+          "d", [](const AffineInequality& c) { return c.d(); }, &AffineInequality::setBound);
+}
+
 }  // namespace
 
 void bindOcp(nb::module_& m) {
+  bindConstraints(m);
   nb::enum_<StageVariable>(m, "StageVariable", "The stage variable a cost term depends on.")
       .value("q", StageVariable::q)
       .value("v", StageVariable::v)
@@ -152,6 +212,23 @@ void bindOcp(nb::module_& m) {
           "add_terminal_cost", [](Problem& p, std::shared_ptr<CostTerm> cost) { p.addTerminalCost(cost); },
           "cost"_a, "Adds a terminal cost (on q or v only).")
       .def("clear_costs", &Problem::clearCosts)
+      .def(
+          "add_running_constraint",
+          [](Problem& p, std::shared_ptr<Inequality> c, std::optional<int> stage) {
+            if (stage)
+              p.addRunningConstraint(c, *stage);
+            else
+              p.addRunningConstraint(c);
+          },
+          "constraint"_a, "stage"_a = nb::none(),
+          "Adds an inequality to every running stage, or to one stage (0 <= stage < N) for per-stage bounds.")
+      .def(
+          "add_terminal_constraint",
+          [](Problem& p, std::shared_ptr<Inequality> c) { p.addTerminalConstraint(c); }, "constraint"_a,
+          "Adds an inequality on (q_N, v_N).")
+      .def("clear_constraints", &Problem::clearConstraints)
+      .def("num_inequalities", &Problem::numInequalities, "stage"_a,
+           "Scalar inequalities at a stage (stage N: terminal).")
       .def("set_initial_state", &Problem::setInitialState, "q0"_a, "v0"_a, "Initial state (q̄, v̄) of (3).")
       .def_prop_ro("robot", [](const Problem& p) { return std::const_pointer_cast<Robot>(p.robotPtr()); })
       .def_prop_ro("N", &Problem::numStages)

@@ -41,6 +41,7 @@ struct PyResult {
   SolverResult result;
   RowMatrix q, v, a, u, beta, lambda, gamma;
   Matrix K_a, K_u;
+  std::vector<Vector> s, nu;
 };
 
 PyResult makeResult(const Solver& solver, SolverResult r) {
@@ -54,12 +55,15 @@ PyResult makeResult(const Solver& solver, SolverResult r) {
                   stack(s.lambda),
                   stack(s.gamma),
                   solver.accelerationFeedbackGain(),
-                  solver.torqueFeedbackGain()};
+                  solver.torqueFeedbackGain(),
+                  s.s,
+                  s.nu};
 }
 
 nb::dict historyDict(const SolverResult& r) {
   const std::size_t n = r.history.size();
-  Vector iteration(n), cost(n), kkt(n), primal(n), dual(n), step(n), time(n), exact(n);
+  Vector iteration(n), cost(n), kkt(n), primal(n), dual(n), step(n), time(n), exact(n), barrier(n),
+      step_dual(n), violation(n);
   for (std::size_t k = 0; k < n; ++k) {
     const IterationStats& s = r.history[k];
     iteration[k] = s.iteration;
@@ -70,6 +74,9 @@ nb::dict historyDict(const SolverResult& r) {
     step[k] = s.step_size;
     time[k] = s.time_ms;
     exact[k] = s.exact_hessian ? 1.0 : 0.0;
+    barrier[k] = s.barrier;
+    step_dual[k] = s.step_size_dual;
+    violation[k] = s.max_violation;
   }
   nb::dict d;
   d["iteration"] = iteration;
@@ -80,6 +87,9 @@ nb::dict historyDict(const SolverResult& r) {
   d["step_size"] = step;
   d["time_ms"] = time;
   d["exact_hessian"] = exact;
+  d["barrier"] = barrier;
+  d["step_size_dual"] = step_dual;
+  d["max_violation"] = violation;
   return d;
 }
 
@@ -115,6 +125,23 @@ void bindSolver(nb::module_& m) {
               "iteration (mean over 5 iterations, from iteration 10), switch to the exact Hessian for the\n"
               "rest of the solve. False: the paper's pure Gauss-Newton method.")
       .def_rw("slow_contraction", &SolverOptions::slow_contraction)
+      .def_prop_rw(
+          "barrier_update", [](const SolverOptions& o) { return std::string(toString(o.barrier_update)); },
+          [](SolverOptions& o, const std::string& v) {
+            if (v == "monotone")
+              o.barrier_update = BarrierUpdate::Monotone;
+            else if (v == "fixed")
+              o.barrier_update = BarrierUpdate::Fixed;
+            else
+              throw std::invalid_argument("kido.SolverOptions.barrier_update: 'monotone' or 'fixed', got '" +
+                                          v + "'");
+          },
+          "'monotone' (Fiacco–McCormick, default) or 'fixed' (ε = barrier_init, e.g. MPC).")
+      .def_rw("barrier_init", &SolverOptions::barrier_init, "Interior point: ε at the start of solve().")
+      .def_rw("barrier_kkt_factor", &SolverOptions::barrier_kkt_factor)
+      .def_rw("barrier_decrease", &SolverOptions::barrier_decrease)
+      .def_rw("barrier_superlinear", &SolverOptions::barrier_superlinear)
+      .def_rw("fraction_to_boundary", &SolverOptions::fraction_to_boundary)
       .def_rw("armijo", &SolverOptions::armijo)
       .def_rw("backtracking", &SolverOptions::backtracking)
       .def_rw("min_step", &SolverOptions::min_step)
@@ -138,6 +165,13 @@ void bindSolver(nb::module_& m) {
       .def_prop_ro("primal_residual", [](const PyResult& r) { return r.result.primal_residual; })
       .def_prop_ro("dual_residual", [](const PyResult& r) { return r.result.dual_residual; })
       .def_prop_ro("solve_time_ms", [](const PyResult& r) { return r.result.solve_time_ms; })
+      .def_prop_ro(
+          "barrier", [](const PyResult& r) { return r.result.barrier; }, "Final ε (0 without inequalities).")
+      .def_prop_ro(
+          "max_violation", [](const PyResult& r) { return r.result.max_violation; },
+          "Largest violation of an inequality g(y) <= 0 at the result (0 when all hold).")
+      .def_ro("s", &PyResult::s, "Slacks of the inequalities per stage (N+1 arrays).")
+      .def_ro("nu", &PyResult::nu, "Duals of the inequalities per stage (N+1 arrays).")
       .def_prop_ro(
           "history", [](const PyResult& r) { return historyDict(r.result); },
           "Per-iteration statistics as a dict of arrays (iteration, cost, kkt_error, primal_residual,\n"

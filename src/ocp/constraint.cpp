@@ -28,7 +28,6 @@ Matrix Inequality::denseJacobian(const ConstraintData& data, int ny) const {
 
 // --- BoxConstraint ----------------------------------------------------------------------------------
 
-
 int BoxConstraint::countFinite(const Vector& lower, const Vector& upper) {
   int m = 0;
   for (Eigen::Index j = 0; j < lower.size(); ++j) m += std::isfinite(lower[j]) + std::isfinite(upper[j]);
@@ -134,22 +133,23 @@ void BoxConstraint::jacobianTimes(const ConstraintData&, const StagePoint& dy, V
   for (int j : lower_index_) out[k++] = -dx[j];
 }
 
-std::shared_ptr<BoxConstraint> makePositionLimits(const Robot& robot, const Vector& lower,
-                                                  const Vector& upper) {
-  return std::make_shared<BoxConstraint>("PositionLimits", robot, StageVariable::q, lower, upper);
-}
-std::shared_ptr<BoxConstraint> makeVelocityLimits(const Robot& robot, const Vector& lower,
-                                                  const Vector& upper) {
-  return std::make_shared<BoxConstraint>("VelocityLimits", robot, StageVariable::v, lower, upper);
-}
-std::shared_ptr<BoxConstraint> makeAccelerationLimits(const Robot& robot, const Vector& lower,
-                                                      const Vector& upper) {
-  return std::make_shared<BoxConstraint>("AccelerationLimits", robot, StageVariable::a, lower, upper);
-}
-std::shared_ptr<BoxConstraint> makeTorqueLimits(const Robot& robot, const Vector& lower,
-                                                const Vector& upper) {
-  return std::make_shared<BoxConstraint>("TorqueLimits", robot, StageVariable::u, lower, upper);
-}
+PositionLimits::PositionLimits(const Robot& robot)
+    : PositionLimits(robot, robot.lowerPositionLimit(), robot.upperPositionLimit()) {}
+PositionLimits::PositionLimits(const Robot& robot, const Vector& lower, const Vector& upper)
+    : BoxConstraint("PositionLimits", robot, StageVariable::q, lower, upper) {}
+
+VelocityLimits::VelocityLimits(const Robot& robot)
+    : VelocityLimits(robot, robot.lowerVelocityLimit(), robot.upperVelocityLimit()) {}
+VelocityLimits::VelocityLimits(const Robot& robot, const Vector& lower, const Vector& upper)
+    : BoxConstraint("VelocityLimits", robot, StageVariable::v, lower, upper) {}
+
+AccelerationLimits::AccelerationLimits(const Robot& robot, const Vector& lower, const Vector& upper)
+    : BoxConstraint("AccelerationLimits", robot, StageVariable::a, lower, upper) {}
+
+TorqueLimits::TorqueLimits(const Robot& robot)
+    : TorqueLimits(robot, robot.lowerEffortLimit(), robot.upperEffortLimit()) {}
+TorqueLimits::TorqueLimits(const Robot& robot, const Vector& lower, const Vector& upper)
+    : BoxConstraint("TorqueLimits", robot, StageVariable::u, lower, upper) {}
 
 // --- AffineInequality -------------------------------------------------------------------------------
 

@@ -36,10 +36,12 @@ std::vector<ConstraintPtr> runningConstraints(const kido::Robot& robot, Rng& rng
   C.row(0).tail(n) = uniform(rng, n, -1, 1).transpose();                // with u: couples u and q
   C.row(1).segment(n, 2 * n) = uniform(rng, 2 * n, -1, 1).transpose();  // v and a
   C.row(2).tail(n) = uniform(rng, n, -1, 1).transpose();                // u only
-  return {kido::makePositionLimits(robot, robot.lowerPositionLimit(), robot.upperPositionLimit()),
-          kido::makeVelocityLimits(robot, 2 * lo, 2 * hi),
-          kido::makeAccelerationLimits(robot, 3 * lo, 3 * hi), kido::makeTorqueLimits(robot, 5 * lo, 5 * hi),
-          std::make_shared<kido::AffineInequality>(robot, C, uniform(rng, 3, 0.5, 1.0))};
+  return {
+      std::make_shared<kido::PositionLimits>(robot, robot.lowerPositionLimit(), robot.upperPositionLimit()),
+      std::make_shared<kido::VelocityLimits>(robot, 2 * lo, 2 * hi),
+      std::make_shared<kido::AccelerationLimits>(robot, 3 * lo, 3 * hi),
+      std::make_shared<kido::TorqueLimits>(robot, 5 * lo, 5 * hi),
+      std::make_shared<kido::AffineInequality>(robot, C, uniform(rng, 3, 0.5, 1.0))};
 }
 
 TEST(Constraints, JacobiansMatchFiniteDifferencesAndProductsMatchTheDenseJacobian) {
@@ -96,15 +98,15 @@ TEST(Constraints, BadInputIsRejectedWithAMessage) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     }
   };
-  expectThrow([&] { kido::makeTorqueLimits(*robot, hi, lo); }, "infeasible bounds");
-  expectThrow([&] { kido::makeTorqueLimits(*robot, lo, Vector::Ones(n + 1)); }, "size nv");
+  expectThrow([&] { std::make_shared<kido::TorqueLimits>(*robot, hi, lo); }, "infeasible bounds");
+  expectThrow([&] { std::make_shared<kido::TorqueLimits>(*robot, lo, Vector::Ones(n + 1)); }, "size nv");
   Vector nan = hi;
   nan[3] = NAN;
-  expectThrow([&] { kido::makeVelocityLimits(*robot, lo, nan); }, "NaN");
+  expectThrow([&] { std::make_shared<kido::VelocityLimits>(*robot, lo, nan); }, "NaN");
   expectThrow(
       [&] { std::make_shared<kido::AffineInequality>(*robot, Matrix::Ones(2, 3 * n), Vector::Ones(2)); },
       "columns");
-  auto box = kido::makeTorqueLimits(*robot, lo, hi);
+  auto box = std::make_shared<kido::TorqueLimits>(*robot, lo, hi);
   Vector open = hi;
   open[0] = INFINITY;
   expectThrow([&] { box->setBounds(lo, open); }, "finite bounds must not change");
@@ -129,11 +131,12 @@ ConstrainedCase constrainedCase(int N, Rng& rng) {
   auto problem = makeProblem(robot, spec, rng);
   for (const auto& c : runningConstraints(*robot, rng)) problem->addRunningConstraint(c);
   problem->addRunningConstraint(
-      kido::makeTorqueLimits(*robot, -Vector::Constant(n, 9), Vector::Constant(n, 9)),
+      std::make_shared<kido::TorqueLimits>(*robot, -Vector::Constant(n, 9), Vector::Constant(n, 9)),
       N / 2);  // a per-stage bound
+  problem->addTerminalConstraint(std::make_shared<kido::PositionLimits>(*robot, robot->lowerPositionLimit(),
+                                                                        robot->upperPositionLimit()));
   problem->addTerminalConstraint(
-      kido::makePositionLimits(*robot, robot->lowerPositionLimit(), robot->upperPositionLimit()));
-  problem->addTerminalConstraint(kido::makeVelocityLimits(*robot, -Vector::Ones(n), Vector::Ones(n)));
+      std::make_shared<kido::VelocityLimits>(*robot, -Vector::Ones(n), Vector::Ones(n)));
   kido::Solution guess = randomSolution(*robot, N, rng);
   for (int i = 0; i <= N; ++i) {
     guess.s[i] = uniform(rng, problem->numInequalities(i), 0.1, 2.0);
@@ -196,8 +199,8 @@ TEST(InteriorPoint, SlacksStartPositiveFromAnInfeasibleStart) {
   Vector q0 = Vector::Zero(n);
   q0[0] = robot->upperPositionLimit()[0] + 0.5;
   problem->setInitialState(q0, Vector::Zero(n));
-  problem->addRunningConstraint(
-      kido::makePositionLimits(*robot, robot->lowerPositionLimit(), robot->upperPositionLimit()));
+  problem->addRunningConstraint(std::make_shared<kido::PositionLimits>(*robot, robot->lowerPositionLimit(),
+                                                                       robot->upperPositionLimit()));
   kido::Solver solver(problem);
   for (int i = 0; i < 10; ++i) {
     EXPECT_GT(solver.solution().s[i].minCoeff(), 0);

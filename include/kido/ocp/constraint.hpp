@@ -93,17 +93,33 @@ class BoxConstraint : public Inequality {
   std::vector<int> upper_index_, lower_index_;  // entries with a finite bound
 };
 
-/// Joint position limits on q (running or terminal). Bounds default to the URDF's.
-std::shared_ptr<BoxConstraint> makePositionLimits(const Robot& robot, const Vector& lower,
-                                                  const Vector& upper);
-/// Joint velocity limits on v (running or terminal).
-std::shared_ptr<BoxConstraint> makeVelocityLimits(const Robot& robot, const Vector& lower,
-                                                  const Vector& upper);
+/// Joint position limits on q (running or terminal); without bounds, the URDF's.
+class PositionLimits : public BoxConstraint {
+ public:
+  explicit PositionLimits(const Robot& robot);
+  PositionLimits(const Robot& robot, const Vector& lower, const Vector& upper);
+};
+
+/// Joint velocity limits on v (running or terminal); without bounds, the URDF's.
+class VelocityLimits : public BoxConstraint {
+ public:
+  explicit VelocityLimits(const Robot& robot);
+  VelocityLimits(const Robot& robot, const Vector& lower, const Vector& upper);
+};
+
 /// Joint acceleration bounds on a.
-std::shared_ptr<BoxConstraint> makeAccelerationLimits(const Robot& robot, const Vector& lower,
-                                                      const Vector& upper);
-/// Torque limits on u = ID(q, v, a): act through the condensing, without u in the Riccati recursion.
-std::shared_ptr<BoxConstraint> makeTorqueLimits(const Robot& robot, const Vector& lower, const Vector& upper);
+class AccelerationLimits : public BoxConstraint {
+ public:
+  AccelerationLimits(const Robot& robot, const Vector& lower, const Vector& upper);
+};
+
+/// Torque limits on u = ID(q, v, a): they act through the condensing, without u in the Riccati recursion.
+/// Without bounds, the URDF's effort limits.
+class TorqueLimits : public BoxConstraint {
+ public:
+  explicit TorqueLimits(const Robot& robot);
+  TorqueLimits(const Robot& robot, const Vector& lower, const Vector& upper);
+};
 
 /// C y <= d for user-defined limits; C is m x 4nv over (q, v, a, u), or m x 2nv over (q, v) (then it may
 /// also be a terminal constraint).
