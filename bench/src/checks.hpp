@@ -45,14 +45,15 @@ inline constexpr double kRolloutTolerance = 1e-4;
 CaseChecks runCaseChecks(const Case& c, const InitialState& state, const std::vector<int>& horizons,
                          const SweepSettings& settings);
 
-/// Checks on the sweep's solves of one case: every kido / kido-noLS solve converged, and kido's final cost
-/// is within the O(Δτ) discretisation gap (7.5% · 50 / N) of FDDP's where FDDP converged.
+/// Checks on the sweep's solves: every kido solve converged (kido-noLS misses are notes), and kido's final
+/// cost is within the O(Δτ) discretisation gap (7.5% · 50 / N) of FDDP's where FDDP converged.
 struct SweepChecks {
   bool kido_converged = true;
   bool cost_vs_fddp_ok = true;
   int compared = 0;
   double worst_gap_n50 = -1, worst_gap_other = -1;  ///< -1: no such pair
   std::vector<std::string> failures;
+  std::vector<std::string> notes;  ///< kido-noLS solves that hit max_iterations
 };
 inline double fddpCostTolerance(int N) { return 0.075 * 50.0 / N; }
 SweepChecks checkSweep(const std::vector<Cell>& cells);

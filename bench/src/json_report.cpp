@@ -141,8 +141,8 @@ bool writeJson(const std::string& path, const RunInfo& info, const std::vector<C
      << ", \"worst_gap_N50\": " << num(sweep_checks.worst_gap_n50 < 0 ? NAN : sweep_checks.worst_gap_n50)
      << ", \"worst_gap_other_N\": "
      << num(sweep_checks.worst_gap_other < 0 ? NAN : sweep_checks.worst_gap_other)
-     << ", \"failures\": " << strings(sweep_checks.failures) << "},\n    \"all_ok\": " << boolean(all_ok)
-     << "}\n}\n";
+     << ", \"failures\": " << strings(sweep_checks.failures) << ", \"notes\": " << strings(sweep_checks.notes)
+     << "},\n    \"all_ok\": " << boolean(all_ok) << "}\n}\n";
   return static_cast<bool>(js);
 }
 

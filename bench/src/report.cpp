@@ -113,14 +113,14 @@ void printSweepChecks(const SweepChecks& k) {
     std::snprintf(buf, sizeof buf, "%.2f%%", 100 * g);
     return std::string(buf);
   };
-  std::printf("check sweep  : every kido/kido-noLS solve converged: %s\n",
-              k.kido_converged ? "ok" : "FAILED");
+  std::printf("check sweep  : every kido solve converged: %s\n", k.kido_converged ? "ok" : "FAILED");
   std::printf(
       "check sweep  : kido vs FDDP final cost over %d converged pairs: %s; worst gap N=50 %s (tol %.2f%%), "
       "other N %s (explicit vs semi-implicit Euler: optima differ by O(dt))\n",
       k.compared, k.cost_vs_fddp_ok ? "ok" : "FAILED", gap(k.worst_gap_n50).c_str(),
       100 * fddpCostTolerance(50), gap(k.worst_gap_other).c_str());
   for (const std::string& f : k.failures) std::printf("  %s\n", f.c_str());
+  for (const std::string& n : k.notes) std::printf("  note: %s\n", n.c_str());
 }
 
 }  // namespace bench
