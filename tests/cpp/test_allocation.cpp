@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "kido/ocp/constraint.hpp"
 #include "test_common.hpp"
 
 extern "C" {
@@ -326,3 +327,37 @@ TEST(Allocation, MpcLoop) {
 }
 
 }  // namespace
+
+// The interior point adds per-stage slack/dual workspaces, sized when the solver is built: its iterations
+// must stay allocation-free too, with boxes on every variable and an affine inequality coupling u and q.
+TEST(Allocation, InteriorPointIterationsAllocateNothing) {
+  Rng rng(9);
+  auto problem = fullProblem(rng, 20);
+  const auto robot = panda();
+  const int n = robot->nv();
+  const Vector ones = Vector::Ones(n);
+  problem->addRunningConstraint(std::make_shared<kido::TorqueLimits>(*robot, -87 * ones, 87 * ones));
+  problem->addRunningConstraint(std::make_shared<kido::VelocityLimits>(*robot, -3 * ones, 3 * ones));
+  problem->addRunningConstraint(std::make_shared<kido::AccelerationLimits>(*robot, -50 * ones, 50 * ones));
+  problem->addTerminalConstraint(std::make_shared<kido::PositionLimits>(*robot));
+  Matrix C = Matrix::Zero(1, 4 * n);
+  C(0, 0) = C(0, 3 * n) = 0.01;  // q_0 and u_0: the general condensing (21) with L_zu != 0
+  problem->addRunningConstraint(
+      std::make_shared<kido::AffineInequality>(*robot, C, Vector::Constant(1, 5.0)));
+  SolverOptions options;
+  options.max_iterations = 200;
+  options.kkt_tolerance = 1e-6;
+  Solver solver(problem, options);
+  const Allocations iteration = countAllocations([&] {
+    for (int k = 0; k < 3; ++k) {
+      solver.evaluate();
+      ASSERT_TRUE(solver.computeDirection()) << solver.reason();
+    }
+  });
+  EXPECT_EQ(iteration.count, 0) << iteration;
+  SolverResult r;
+  const Allocations a = countAllocations([&] { r = solver.solve(); });
+  ASSERT_TRUE(r.converged()) << r.reason << " after " << r.iterations;
+  EXPECT_GT(r.barrier, 0);
+  expectOnlyResultAllocations(a, r, options);
+}
