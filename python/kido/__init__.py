@@ -17,11 +17,16 @@ import pinocchio as _pinocchio  # noqa: F401  (registers pinocchio.Model with Bo
 
 from ._kido import (
     AccelerationCost,
+    AccelerationLimits,
+    AffineInequality,
+    BoxConstraint,
     ConfigurationCost,
     CostTerm,
     FrameCost,
     FramePlacementCost,
     FramePositionCost,
+    Inequality,
+    PositionLimits,
     Problem,
     Robot,
     Solver,
@@ -30,7 +35,9 @@ from ._kido import (
     StageVariable,
     TangentCost,
     TorqueCost,
+    TorqueLimits,
     VelocityCost,
+    VelocityLimits,
 )
 from . import paper, robots
 from ._paths import cmake_prefix_path
@@ -39,11 +46,16 @@ __version__ = "0.1.0"
 
 __all__ = [
     "AccelerationCost",
+    "AccelerationLimits",
+    "AffineInequality",
+    "BoxConstraint",
     "ConfigurationCost",
     "CostTerm",
     "FrameCost",
     "FramePlacementCost",
     "FramePositionCost",
+    "Inequality",
+    "PositionLimits",
     "Problem",
     "Robot",
     "Solver",
@@ -52,7 +64,9 @@ __all__ = [
     "StageVariable",
     "TangentCost",
     "TorqueCost",
+    "TorqueLimits",
     "VelocityCost",
+    "VelocityLimits",
     "cmake_prefix_path",
     "paper",
     "robots",

@@ -90,8 +90,6 @@ def test_kido_matches_scipy_on_the_constrained_two_link_arm(problem, constrained
     """Tolerances not yet verified (written before the constraint API existed). The smallest curvature of the
     reference optimum on its active constraints' tangent space is ~5e-5 (the acceleration weight times Δτ), so
     a residual barrier parameter of 1e-9 may move a by ~1e-5: check a first if this fails narrowly."""
-    if not hasattr(kido, "TorqueLimits"):
-        pytest.skip("constraints not implemented")
     options = kido.SolverOptions()
     options.kkt_tolerance = 1e-9
     result = kido.Solver(kido_problem(problem), options).solve()
