@@ -93,3 +93,17 @@ target_compile_definitions(bench_robustness PRIVATE
   KIDO_BENCH_KIDO_VERSION="${kido_VERSION}"
   KIDO_BENCH_BUILD_FLAGS="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS_RELEASE}")
 target_link_options(bench_robustness PRIVATE ${KIDO_BENCH_LINK_OPTIONS})
+
+# The constrained arm of issue 4 (bench/run.sh --constrained): kido's interior point against crocoddyl BoxFDDP.
+add_executable(bench_constrained
+  src/bench_constrained.cpp src/constrained_setup.cpp src/constrained_croc.cpp src/constrained_checks.cpp
+  src/constrained_run.cpp src/constrained_verify.cpp src/constrained_report.cpp src/robots.cpp
+  src/machine.cpp src/robustness_checks.cpp)
+target_link_libraries(bench_constrained PRIVATE kido_bench_common)
+target_compile_options(bench_constrained PRIVATE ${KIDO_BENCH_WARNINGS})
+target_compile_definitions(bench_constrained PRIVATE
+  KIDO_BENCH_CONSTRAINED_JSON="${CMAKE_CURRENT_BINARY_DIR}/bench_constrained.json"
+  KIDO_BENCH_ERD_ROBOTS_DIR="${KIDO_BENCH_ERD_ROBOTS_DIR}"
+  KIDO_BENCH_KIDO_VERSION="${kido_VERSION}"
+  KIDO_BENCH_BUILD_FLAGS="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS_RELEASE}")
+target_link_options(bench_constrained PRIVATE ${KIDO_BENCH_LINK_OPTIONS})
