@@ -63,6 +63,8 @@ export KIDO_BENCH_SOURCE
 
 # The Fig. 2 robustness experiment instead of the sweep: bash bench/run.sh --robustness [bench_robustness args]
 if [[ "${1:-}" == "--robustness" ]]; then shift; exec "$BUILD/bench_robustness" "$@"; fi
+# The constrained arm (issue 4) instead of the sweep: bash bench/run.sh --constrained [bench_constrained args]
+if [[ "${1:-}" == "--constrained" ]]; then shift; exec "$BUILD/bench_constrained" "$@"; fi
 
 # The paper's KUKA iiwa, if pybullet's data package is there (a later --iiwa-urdf overrides this).
 EXTRA=()
@@ -88,8 +90,9 @@ status=0
 if [[ "$PLOT" == 1 && -f "$JSON" && ( "$status" == 0 || "$status" == 1 ) ]]; then
   "$VENV/bin/python" "$ROOT/bench/plot_sweep.py" "$JSON" || echo "bench/run.sh: plotting failed" >&2
 fi
-# --quick also runs the robustness experiment's quick mode (5 trials, correctness checks only).
+# --quick also runs the quick modes of the robustness experiment (5 trials) and the constrained arm (checks only).
 if [[ " $* " == *" --quick "* ]]; then
   "$BUILD/bench_robustness" --quick --json "$BUILD/bench_robustness_quick.json" || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }
+  "$BUILD/bench_constrained" --quick --json "$BUILD/bench_constrained_quick.json" || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }
 fi
 exit "$status"
