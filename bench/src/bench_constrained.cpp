@@ -96,7 +96,8 @@ std::vector<std::unique_ptr<bench::ConstrainedRow>> makeRows(const bench::Constr
   std::vector<std::unique_ptr<bench::ConstrainedRow>> rows;
   rows.push_back(bench::makeKidoRow(in, bench::ConstraintSet::All, max_it));
   rows.push_back(bench::makeKidoRow(in, bench::ConstraintSet::TorqueOnly, max_it));
-  rows.push_back(bench::makeBoxFddpRow(in, max_it));
+  rows.push_back(bench::makeBoxFddpRow(in, max_it, 0.0));
+  rows.push_back(bench::makeBoxFddpRow(in, max_it, 1e-14));
   rows.push_back(bench::makeKidoRow(in, bench::ConstraintSet::None, max_it));
   return rows;
 }

@@ -83,18 +83,22 @@ std::shared_ptr<crocoddyl::ShootingProblem> buildProblem(const pinocchio::Model&
 
 struct BoxFddpArm::Impl {
   int max_iterations = 300;
+  bool th_stop_set = false;
   std::shared_ptr<crocoddyl::ShootingProblem> problem;
   std::shared_ptr<crocoddyl::SolverBoxFDDP> solver;
   std::shared_ptr<IterationCounter> counter;
 };
 
 BoxFddpArm::BoxFddpArm(const pinocchio::Model& model, const VectorXd& q_ref, const VectorXd& u_ref,
-                       const VectorXd& torque_limit, int num_stages, double horizon, int max_iterations)
+                       const VectorXd& torque_limit, int num_stages, double horizon, int max_iterations,
+                       double th_stop)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.max_iterations = max_iterations;
   s.problem = buildProblem(model, q_ref, u_ref, torque_limit, num_stages, horizon);
   s.solver = std::make_shared<crocoddyl::SolverBoxFDDP>(s.problem);
+  s.th_stop_set = th_stop > 0;
+  if (s.th_stop_set) s.solver->set_th_stop(th_stop);
   s.counter = std::make_shared<IterationCounter>();
   s.solver->setCallbacks({s.counter});
 }
@@ -137,8 +141,9 @@ std::string BoxFddpArm::settings() const {
        "set_u_lb/set_u_ub = -/+ torque limit (running nodes), IntegratedActionModelEuler (semi-implicit); "
        "guess xs = x0, us = quasiStatic; set: maxiter = "
     << impl_->max_iterations << ", is_feasible = false, nthreads = " << impl_->problem->get_nthreads()
-    << "; defaults: th_stop = " << solver.get_th_stop() << ", reg_min = " << solver.get_reg_min()
-    << ", reg_max = " << solver.get_reg_max() << ", th_acceptstep = " << solver.get_th_acceptstep();
+    << (impl_->th_stop_set ? ", th_stop = " : "; default th_stop = ") << solver.get_th_stop()
+    << "; defaults: reg_min = " << solver.get_reg_min() << ", reg_max = " << solver.get_reg_max()
+    << ", th_acceptstep = " << solver.get_th_acceptstep();
   return o.str();
 }
 

@@ -25,9 +25,10 @@ struct BoxFddpResult {
 
 class BoxFddpArm {
  public:
-  /// Torque box [-torque_limit, torque_limit] on every running node.
+  /// Torque box [-torque_limit, torque_limit] on every running node; th_stop <= 0 keeps crocoddyl's default.
   BoxFddpArm(const pinocchio::Model& model, const Eigen::VectorXd& q_ref, const Eigen::VectorXd& u_ref,
-             const Eigen::VectorXd& torque_limit, int num_stages, double horizon, int max_iterations);
+             const Eigen::VectorXd& torque_limit, int num_stages, double horizon, int max_iterations,
+             double th_stop);
   ~BoxFddpArm();
   BoxFddpArm(const BoxFddpArm&) = delete;
   BoxFddpArm& operator=(const BoxFddpArm&) = delete;

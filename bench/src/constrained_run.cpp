@@ -1,6 +1,7 @@
 // The kido and crocoddyl BoxFDDP rows of the constrained arm benchmark.
 #include "constrained_run.hpp"
 
+#include <cstdio>
 #include <exception>
 #include <sstream>
 
@@ -82,11 +83,17 @@ SolveOutcome KidoRow::solve(const InitialStateQV& state) {
 
 class BoxFddpRow : public ConstrainedRow {
  public:
-  BoxFddpRow(const ConstrainedInstance& instance, int max_iterations)
+  BoxFddpRow(const ConstrainedInstance& instance, int max_iterations, double th_stop)
       : instance_(instance),
+        th_stop_(th_stop),
         croc_(instance.robot->model(), instance.q_ref, instance.u_ref, instance.limits.torque,
-              instance.settings.num_stages, instance.settings.horizon, max_iterations) {}
-  std::string name() const override { return "crocoddyl BoxFDDP, torque box"; }
+              instance.settings.num_stages, instance.settings.horizon, max_iterations, th_stop) {}
+  std::string name() const override {
+    if (th_stop_ <= 0) return "crocoddyl BoxFDDP, torque box";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "crocoddyl BoxFDDP, torque box, th_stop %.0e", th_stop_);
+    return buf;
+  }
   std::string description() const override { return croc_.settings(); }
   bool isKido() const override { return false; }
   ConstraintSet constraints() const override { return ConstraintSet::TorqueOnly; }
@@ -94,6 +101,7 @@ class BoxFddpRow : public ConstrainedRow {
 
  private:
   const ConstrainedInstance& instance_;
+  double th_stop_;
   BoxFddpArm croc_;
 };
 
@@ -121,8 +129,9 @@ std::unique_ptr<ConstrainedRow> makeKidoRow(const ConstrainedInstance& instance,
   return std::make_unique<KidoRow>(instance, set, max_iterations);
 }
 
-std::unique_ptr<ConstrainedRow> makeBoxFddpRow(const ConstrainedInstance& instance, int max_iterations) {
-  return std::make_unique<BoxFddpRow>(instance, max_iterations);
+std::unique_ptr<ConstrainedRow> makeBoxFddpRow(const ConstrainedInstance& instance, int max_iterations,
+                                               double th_stop) {
+  return std::make_unique<BoxFddpRow>(instance, max_iterations, th_stop);
 }
 
 }  // namespace bench

@@ -43,7 +43,8 @@ class ConstrainedRow {
 /// as in the paper (q_i = q̄, v_i = v̄, a_i = u_i = 0, multipliers 0).
 std::unique_ptr<ConstrainedRow> makeKidoRow(const ConstrainedInstance& instance, ConstraintSet set,
                                             int max_iterations);
-/// crocoddyl SolverBoxFDDP with the torque box (constrained_croc.hpp).
-std::unique_ptr<ConstrainedRow> makeBoxFddpRow(const ConstrainedInstance& instance, int max_iterations);
+/// crocoddyl SolverBoxFDDP with the torque box (constrained_croc.hpp); th_stop <= 0: crocoddyl's default.
+std::unique_ptr<ConstrainedRow> makeBoxFddpRow(const ConstrainedInstance& instance, int max_iterations,
+                                               double th_stop);
 
 }  // namespace bench
