@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
     ctx.load_end = bench::loadAverage();
     bench::printTables(in, rows);
     printFailures(rows, in);
-    const std::vector<bench::CheckResult> checks = bench::verify(rows);
+    const std::vector<bench::CheckResult> checks = bench::verify(rows, in.settings.calibration_states);
     const bool ok = bench::printChecks(checks);
     bench::writeJson(args.json, in, ctx, rows, checks);
     std::printf("\nload avg at the end %s; JSON written to %s\n", ctx.load_end.c_str(), args.json.c_str());

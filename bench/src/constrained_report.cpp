@@ -84,6 +84,8 @@ void printStateRow(std::size_t s, const std::vector<RowResults>& rows) {
     std::printf(" %+.2f%% |", 100.0 * (c - k) / k);
   }
   const RowResults* all = findRow(rows, true, ConstraintSet::All);
+  const RowResults* none = findRow(rows, true, ConstraintSet::None);
+  if (none) std::printf(" %.2f |", none->outcomes[s].violation.torque);
   if (croc) std::printf(" %.3f |", croc->outcomes[s].violation.velocity);
   if (all) std::printf(" %.2e |", all->outcomes[s].barrier);
   std::printf("\n");
@@ -161,8 +163,9 @@ void printTables(const ConstrainedInstance& in, const std::vector<RowResults>& r
   std::printf("\nper state: iterations / final cost\n\n| state |");
   for (const RowResults& row : rows) std::printf(" %s |", row.name.c_str());
   std::printf(
-      " BoxFDDP cost vs kido torque-only | BoxFDDP velocity viol. | kido all-limits final barrier |\n|---|");
-  for (std::size_t k = 0; k < rows.size() + 3; ++k) std::printf("---|");
+      " BoxFDDP cost vs kido torque-only | unconstrained torque excess | BoxFDDP velocity viol. | "
+      "kido all-limits final barrier |\n|---|");
+  for (std::size_t k = 0; k < rows.size() + 4; ++k) std::printf("---|");
   std::printf("\n");
   for (std::size_t s = 0; s < in.states.size(); ++s) printStateRow(s, rows);
 }

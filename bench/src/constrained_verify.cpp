@@ -23,8 +23,9 @@ struct Checks {
   CheckResult defect_abs{"kido rows: aba explicit-Euler one-step defect, |.|_inf over stages", 0,
                          kOneStepTolerance};
   CheckResult box{"crocoddyl BoxFDDP: violation of its own torque box", 0, kBoxTolerance};
-  CheckResult excess{"unconstrained kido: by how much it exceeds the torque limits, min over states (> tol)",
-                     0, kMinUnconstrainedExcess};
+  CheckResult excess{
+      "unconstrained kido: by how much it exceeds the torque limits, min over the calibration states (> tol)",
+      0, kMinUnconstrainedExcess};
   CheckResult repeat{"every row: same iterations and status in every repeat (1 = not)", 0, 0};
   std::vector<CheckResult> all() const {
     return {converged, kkt, bounds, reported, defect, defect_abs, box, excess, repeat};
@@ -47,12 +48,13 @@ void checkConstrainedKido(const SolveOutcome& o, ConstraintSet set, Checks& c) {
 
 }  // namespace
 
-std::vector<CheckResult> verify(const std::vector<RowResults>& rows) {
+std::vector<CheckResult> verify(const std::vector<RowResults>& rows, int calibration_states) {
   Checks c;
   double min_excess = INFINITY;
   for (const RowResults& row : rows) {
     c.repeat.add(row.repeatable ? 0 : 1, row.repeatable);
-    for (const SolveOutcome& o : row.outcomes) {
+    for (std::size_t s = 0; s < row.outcomes.size(); ++s) {
+      const SolveOutcome& o = row.outcomes[s];
       if (!row.kido) {
         c.box.add(o.reported_violation, o.reported_violation <= kBoxTolerance);
         continue;
@@ -61,10 +63,11 @@ std::vector<CheckResult> verify(const std::vector<RowResults>& rows) {
         c.defect.add(o.one_step_ratio, o.one_step_ratio <= 1.0);
         c.defect_abs.add(o.one_step_defect, o.one_step_defect <= kOneStepTolerance);
       }
-      if (row.constraints == ConstraintSet::None)
-        min_excess = std::min(min_excess, o.violation.torque);
-      else
+      if (row.constraints == ConstraintSet::None) {
+        if (static_cast<int>(s) < calibration_states) min_excess = std::min(min_excess, o.violation.torque);
+      } else {
         checkConstrainedKido(o, row.constraints, c);
+      }
     }
   }
   c.excess.add(min_excess, min_excess > kMinUnconstrainedExcess);

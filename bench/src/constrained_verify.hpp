@@ -16,9 +16,11 @@ constexpr double kBoundTolerance = 1e-8;
 constexpr double kOneStepTolerance = 1e-8;
 /// crocoddyl projects its controls onto the box: any violation is a bug.
 constexpr double kBoxTolerance = 1e-12;
-/// The unconstrained optimum must exceed the torque limits by at least this (N m) from every state.
+/// The unconstrained optimum must exceed the torque limits by at least this (N m) from every calibration
+/// state.
 constexpr double kMinUnconstrainedExcess = 1e-2;
 
-std::vector<CheckResult> verify(const std::vector<RowResults>& rows);
+/// The torque-excess check covers the first `calibration_states` states (those the limits come from).
+std::vector<CheckResult> verify(const std::vector<RowResults>& rows, int calibration_states);
 
 }  // namespace bench
