@@ -58,6 +58,10 @@ target_include_directories(kido PUBLIC
 target_link_libraries(kido PUBLIC pinocchio::pinocchio OpenMP::OpenMP_CXX)
 target_compile_features(kido PUBLIC cxx_std_17)
 target_compile_options(kido PRIVATE -Wall -Wextra -Wpedantic)
+# kido parallelises over stages itself (OpenMP, SolverOptions::threads). With OpenMP enabled Eigen would also
+# spread its larger products (nv >= ~30) over every core behind the user's back: 10-30x slower iterations on
+# a loaded machine, and "threads = 1" would not mean one thread.
+target_compile_definitions(kido PRIVATE EIGEN_DONT_PARALLELIZE)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -8,8 +8,14 @@ void printIterationHeader(const Problem& problem, const SolverOptions& options) 
   std::printf("kido IDRR: robot '%s', nv = %d, N = %d, T = %g s, threads = %d, %s\n",
               problem.robot().name().c_str(), problem.robot().nv(), problem.numStages(), problem.horizon(),
               options.threads, options.line_search ? "line search" : "full Newton steps");
-  std::printf("%4s  %14s  %9s  %9s  %9s  %9s  %4s  %10s\n", "iter", "objective", "kkt_error", "inf_pr",
-              "inf_du", "alpha", "hess", "time[ms]");
+  if (problem.hasInequalities()) {
+    int m = 0;
+    for (int i = 0; i <= problem.numStages(); ++i) m += problem.numInequalities(i);
+    std::printf("interior point: %d inequalities, barrier %s from %g, fraction to boundary %g\n", m,
+                toString(options.barrier_update), options.barrier_init, options.fraction_to_boundary);
+  }
+  std::printf("%4s  %14s  %9s  %9s  %9s  %8s  %9s  %9s  %9s  %4s  %10s\n", "iter", "objective", "kkt_error",
+              "inf_pr", "inf_du", "barrier", "viol", "alpha_pr", "alpha_du", "hess", "time[ms]");
   std::fflush(stdout);
 }
 

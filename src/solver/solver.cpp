@@ -272,6 +272,24 @@ bool Solver::contractsSlowly(const std::vector<IterationStats>& history) const {
   return kkt_error_ > std::pow(options_.slow_contraction, kWindow) * before;
 }
 
+bool Solver::safeguardDuals() {
+  // Ipopt's safeguard (κ_Σ = 1e10): keep each ν within [ε/(κ s), κ ε/s], so the barrier Hessian σ = ν/s stays
+  // within a factor κ of the primal one ε/s². A full dual step after a short primal one (a start far
+  // outside the limits) could otherwise inflate ν without bound.
+  constexpr double kappa = 1e10;
+  bool changed = false;
+  for (std::size_t i = 0; i < stages_.size(); ++i) {
+    Vector& nu = solution_.nu[i];
+    const Vector& s = solution_.s[i];
+    for (Eigen::Index k = 0; k < nu.size(); ++k) {
+      const double clamped = std::clamp(nu[k], barrier_ / (kappa * s[k]), kappa * barrier_ / s[k]);
+      changed = changed || clamped != nu[k];
+      nu[k] = clamped;
+    }
+  }
+  return changed;
+}
+
 double Solver::merit(double rho) const { return cost_ + barrier_cost_ + rho * constraint_l1_; }
 
 double Solver::meritDirectionalDerivative(double rho) const {
@@ -318,6 +336,7 @@ double Solver::lineSearch(double& rho) {
     const bool kkt_decrease = barrier_kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
     if (!options_.line_search || armijo || kkt_decrease) {
       std::swap(solution_, trial_);
+      if (safeguardDuals()) evaluateAt(solution_, exact_hessian_active_);
       return alpha;
     }
   }

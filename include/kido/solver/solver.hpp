@@ -135,6 +135,7 @@ class Solver {
   bool slacksValid() const;
   void updateBarrier();
   void fractionToBoundary();
+  bool safeguardDuals();
   double merit(double rho) const;
   double meritDirectionalDerivative(double rho) const;
   double lineSearch(double& rho);
