@@ -165,12 +165,13 @@ struct Experiment {
   std::vector<bench::SolverRun> runs;                            // kido variants first, then crocoddyl
 };
 
-kido::SolverOptions kidoOptions(const Args& args, bool line_search, bool exact_hessian) {
+kido::SolverOptions kidoOptions(const Args& args, bool line_search, bool exact_hessian, bool switch_hessian) {
   kido::SolverOptions o;
   o.max_iterations = args.max_iterations;
   o.kkt_tolerance = kKktTolerance;
   o.line_search = line_search;
   o.exact_hessian = exact_hessian;
+  o.switch_to_exact_hessian = switch_hessian;
   return o;
 }
 
@@ -186,9 +187,10 @@ Experiment setUp(const Args& args) {
   e.problem = bench::buildArmProblem(e.robot, e.q_ref, e.u_ref, kStages, kHorizon);
   const std::string kkt = "KKT error: l2 norm of the KKT residual (kido's SolverResult::history kkt_error)";
   const std::vector<std::pair<std::string, kido::SolverOptions>> variants = {
-      {"kido-noLS (full Newton)", kidoOptions(args, false, false)},
-      {"kido (line search)", kidoOptions(args, true, false)},
-      {"kido exact Hessian (line search)", kidoOptions(args, true, true)}};
+      {"kido-noLS (full Newton, Gauss-Newton: the paper)", kidoOptions(args, false, false, false)},
+      {"kido GN (line search, no Hessian switch)", kidoOptions(args, true, false, false)},
+      {"kido (defaults: line search, Hessian switch)", kidoOptions(args, true, false, true)},
+      {"kido exact Hessian (line search)", kidoOptions(args, true, true, false)}};
   for (const auto& [name, options] : variants) {
     e.kido_solvers.push_back(std::make_unique<kido::Solver>(e.problem, options));
     e.runs.push_back({name, bench::describe(options), kkt, kKktTolerance, {}});
@@ -291,11 +293,11 @@ std::string fmtSummary(const bench::Summary& s, int precision) {
 }
 
 void printTable(const Experiment& e) {
-  std::printf("\n%-34s %9s %8s %7s  %-30s  %-36s\n", "solver", "converged", "diverged", "stalled",
+  std::printf("\n%-48s %9s %8s %7s  %-30s  %-36s\n", "solver", "converged", "diverged", "stalled",
               "iterations (converged)", "time ms (converged)");
   for (const bench::SolverRun& run : e.runs) {
     const bench::SolverSummary s = bench::summarize(run);
-    std::printf("%-34s %5d/%-3zu %8d %7d  %-30s  %-36s\n", run.name.c_str(), s.converged, run.trials.size(),
+    std::printf("%-48s %5d/%-3zu %8d %7d  %-30s  %-36s\n", run.name.c_str(), s.converged, run.trials.size(),
                 s.diverged, s.stalled, fmtSummary(s.iterations, 0).c_str(), fmtSummary(s.time_ms, 2).c_str());
   }
   std::printf("(median [interquartile range] (min-max))\n");

@@ -77,6 +77,7 @@ std::string describe(const kido::SolverOptions& o) {
   std::ostringstream s;
   s << "kido::Solver: line_search = " << (o.line_search ? "true" : "false")
     << ", exact_hessian = " << (o.exact_hessian ? "true" : "false")
+    << ", switch_to_exact_hessian = " << (o.switch_to_exact_hessian ? "true" : "false")
     << ", max_iterations = " << o.max_iterations << ", kkt_tolerance = " << o.kkt_tolerance
     << ", threads = " << o.threads;
   if (o.line_search)

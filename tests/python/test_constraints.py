@@ -116,7 +116,9 @@ def test_fixed_barrier_solves_the_barrier_subproblem(robot):
     q0 = np.clip(
         np.random.default_rng(5).uniform(-1, 1, 7), robot.lower_position_limit, robot.upper_position_limit
     )
-    problem = limited_problem(robot, q0, np.zeros(7), u_max=np.full(7, 10.0), v_max=np.full(7, 1.0))
+    problem = limited_problem(
+        robot, q0, np.zeros(7), u_max=np.array([87, 87, 87, 87, 12, 12, 12.0]), v_max=np.full(7, 0.8)
+    )
     solver = kido.Solver(problem)
     assert solver.solve().converged
     options = solver.options
