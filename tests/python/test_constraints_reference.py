@@ -87,9 +87,9 @@ def test_reference_discretisation_is_kidos(problem, unconstrained):
 
 
 def test_kido_matches_scipy_on_the_constrained_two_link_arm(problem, constrained):
-    """Tolerances not yet verified (written before the constraint API existed). The smallest curvature of the
-    reference optimum on its active constraints' tangent space is ~5e-5 (the acceleration weight times Δτ), so
-    a residual barrier parameter of 1e-9 may move a by ~1e-5: check a first if this fails narrowly."""
+    """Measured: cost within 8e-11 (relative), q/v/a/u within 3e-10/3e-9/7e-8/3e-8 of the reference; the
+    asserted 1e-5 (cost) and 1e-6 (trajectories) leave room for the final barrier ε = 1e-10, which moves a most
+    (the reference optimum's smallest curvature on its active set is ~5e-5, the acceleration weight times Δτ)."""
     options = kido.SolverOptions()
     options.kkt_tolerance = 1e-9
     result = kido.Solver(kido_problem(problem), options).solve()
@@ -97,4 +97,4 @@ def test_kido_matches_scipy_on_the_constrained_two_link_arm(problem, constrained
     assert result.max_violation <= 1e-8
     assert result.cost == pytest.approx(constrained.cost, rel=1e-5)
     for name in ("q", "v", "a", "u"):
-        np.testing.assert_allclose(getattr(result, name), getattr(constrained, name), rtol=0, atol=1e-5)
+        np.testing.assert_allclose(getattr(result, name), getattr(constrained, name), rtol=0, atol=1e-6)
