@@ -10,7 +10,8 @@ if [ ! -f /usr/include/gtest/gtest.h ] && [ "$(id -u)" = 0 ] && command -v apt-g
 fi
 
 prefix=$(.venv/bin/python -m kido --cmake-prefix-path)
-cmake -S tests/cpp -B build/tests-cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix"
+# -Ukido_DIR: always test the kido just installed, not one a previous configure cached.
+cmake -S tests/cpp -B build/tests-cpp -G Ninja -Ukido_DIR -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix"
 cmake --build build/tests-cpp -j2
 (cd build/tests-cpp && ctest --output-on-failure)
 

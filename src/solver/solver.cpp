@@ -393,7 +393,7 @@ SolverResult Solver::solve() {
       result.reason = reason_;
     } else {
       stats.step_size = lineSearch(rho);
-      stats.step_size_dual = stats.step_size > 0 ? max_step_dual_ : 0.0;
+      stats.step_size_dual = interior_point && stats.step_size > 0 ? max_step_dual_ : 0.0;
       if (stats.step_size == 0) {
         result.status = SolverStatus::LineSearchFailed;
         result.reason = "no step size above min_step decreases the merit function";

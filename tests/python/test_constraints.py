@@ -179,3 +179,9 @@ def test_verbose_table_has_the_interior_point_columns(robot, capfd):
     out = capfd.readouterr().out
     for column in ("barrier", "viol", "alpha_pr", "alpha_du", "interior point: 700 inequalities"):
         assert column in out, out
+
+
+def test_no_inequalities_means_no_barrier_columns(robot):
+    result = kido.Solver(paper.reaching_problem(robot, np.full(7, 0.3), np.zeros(7), N=10)).solve()
+    assert result.converged and result.barrier == 0 and result.max_violation == 0
+    assert not result.history["barrier"].any() and not result.history["step_size_dual"].any()
