@@ -4,7 +4,11 @@ T = 1 s, N = 50, Qq = Qv = I, Qu = 0.001 I, q_ref = [0, π/2, 0, π/2, 0, π/2, 
 u_ref = gravity torque at q_ref, random (q̄, v̄) with q̄ in [-1, 1] and v̄ in [-10, 10]. Prints the iteration
 table and writes a plot of the KKT error per iteration and of the joint trajectories.
 
-    python examples/arm_reaching.py [--seed 0] [--full-newton] [--threads 1] [--out out/arm_reaching.png]
+    python examples/arm_reaching.py [--seed 0] [--full-newton] [--threads 1] [--limits] [--out out/arm_reaching.png]
+
+--limits adds hard limits (interior point): the URDF's joint position limits from stage 10 on and at the
+end, |v| <= 2 rad/s from stage 10 on (v̄ itself may exceed it), and torques within 40% of the URDF's effort
+limits, which the unconstrained motion exceeds.
 """
 
 import argparse
@@ -17,6 +21,22 @@ from kido import paper
 from kido.plot import plot_solve
 
 
+def add_limits(robot, problem, first_stage=10):
+    """The first stages are pinned by the initial state (v̄ up to 10 rad/s): limits on q and v start later."""
+    torque = kido.TorqueLimits(robot)
+    problem.add_running_constraint(
+        kido.TorqueLimits(robot, lower=0.4 * torque.lower, upper=0.4 * torque.upper)
+    )
+    position, velocity = (
+        kido.PositionLimits(robot),
+        kido.VelocityLimits(robot, lower=np.full(7, -2.0), upper=np.full(7, 2.0)),
+    )
+    for i in range(first_stage, problem.N):
+        problem.add_running_constraint(position, stage=i)
+        problem.add_running_constraint(velocity, stage=i)
+    problem.add_terminal_constraint(position)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -24,12 +44,15 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of the random initial state")
     parser.add_argument("--full-newton", action="store_true", help="full Newton steps, as in the paper")
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--limits", action="store_true", help="position, velocity and torque limits")
     parser.add_argument("--out", default=os.path.join("out", "arm_reaching.png"))
     args = parser.parse_args()
 
     robot = kido.robots.load("panda")
     q0, v0 = paper.random_initial_state(robot, np.random.default_rng(args.seed))
     problem = paper.reaching_problem(robot, q0, v0, T=1.0, N=50)
+    if args.limits:
+        add_limits(robot, problem)
 
     options = kido.SolverOptions()
     options.verbose = True
