@@ -99,14 +99,22 @@ bool backwardStepImpl(int nv, double dt, const LQStage& s, const RiccatiFactor& 
   Z.noalias() = product<NV>(Linv, Qxw.transpose());
   z.noalias() = Linv * qw;
   // P is symmetric: its (q, q), (q, v) and (v, v) blocks are formed, (v, q) mirrored.
-  const auto Zq = Z.template leftCols<NV>(n), Zv = Z.template rightCols<NV>(n);
-  block(P, 0, 0) = block(Qxx, 0, 0);
-  block(P, 0, 0).noalias() -= product<NV>(Zq.transpose(), Zq);
-  block(P, 0, 1) = block(Qxx, 0, 1);
-  block(P, 0, 1).noalias() -= product<NV>(Zq.transpose(), Zv);
-  block(P, 1, 1) = block(Qxx, 1, 1);
-  block(P, 1, 1).noalias() -= product<NV>(Zv.transpose(), Zv);
-  block(P, 1, 0) = block(P, 0, 1).transpose();
+  if constexpr (NV == Eigen::Dynamic) {
+    // Large robots: a symmetric rank-n update of the lower triangle (half the flops of the full product),
+    // mirrored.
+    P = Qxx;
+    P.template selfadjointView<Eigen::Lower>().rankUpdate(Z.transpose(), -1.0);
+    P.template triangularView<Eigen::StrictlyUpper>() = P.transpose();
+  } else {
+    const auto Zq = Z.template leftCols<NV>(n), Zv = Z.template rightCols<NV>(n);
+    block(P, 0, 0) = block(Qxx, 0, 0);
+    block(P, 0, 0).noalias() -= product<NV>(Zq.transpose(), Zq);
+    block(P, 0, 1) = block(Qxx, 0, 1);
+    block(P, 0, 1).noalias() -= product<NV>(Zq.transpose(), Zv);
+    block(P, 1, 1) = block(Qxx, 1, 1);
+    block(P, 1, 1).noalias() -= product<NV>(Zv.transpose(), Zv);
+    block(P, 1, 0) = block(P, 0, 1).transpose();
+  }
   p = qx;
   p.noalias() -= product<NV>(Z.transpose(), z);
   k.noalias() = -(Linv.transpose() * z);
