@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "croc_arm.hpp"
+#include "json.hpp"
 #include "robustness_checks.hpp"
 #include "robustness_croc.hpp"
 #include "robustness_kido.hpp"
@@ -326,16 +327,16 @@ bool printChecks(Checks& checks) {
 std::string machineJson(const std::string& load_start) {
   std::ostringstream o;
   const char* source = std::getenv("KIDO_BENCH_SOURCE");
-  o << "{\"cpu\": " << bench::jsonString(firstLineValue("/proc/cpuinfo", "model name"))
+  o << "{\"cpu\": " << bench::json::str(firstLineValue("/proc/cpuinfo", "model name"))
     << ", \"logical_cpus\": " << std::thread::hardware_concurrency()
-    << ", \"load_average_start\": " << bench::jsonString(load_start)
-    << ", \"load_average_end\": " << bench::jsonString(loadAverage())
-    << ", \"kido_version\": " << bench::jsonString(KIDO_BENCH_KIDO_VERSION)
-    << ", \"kido_source\": " << bench::jsonString(source ? source : "unknown")
-    << ", \"pinocchio\": " << bench::jsonString(PINOCCHIO_VERSION)
-    << ", \"crocoddyl\": " << bench::jsonString(CROCODDYL_VERSION)
-    << ", \"compiler\": " << bench::jsonString(__VERSION__)
-    << ", \"build\": " << bench::jsonString(KIDO_BENCH_BUILD_FLAGS) << "}";
+    << ", \"load_average_start\": " << bench::json::str(load_start)
+    << ", \"load_average_end\": " << bench::json::str(loadAverage())
+    << ", \"kido_version\": " << bench::json::str(KIDO_BENCH_KIDO_VERSION)
+    << ", \"kido_source\": " << bench::json::str(source ? source : "unknown")
+    << ", \"pinocchio\": " << bench::json::str(PINOCCHIO_VERSION)
+    << ", \"crocoddyl\": " << bench::json::str(CROCODDYL_VERSION)
+    << ", \"compiler\": " << bench::json::str(__VERSION__)
+    << ", \"build\": " << bench::json::str(KIDO_BENCH_BUILD_FLAGS) << "}";
   return o.str();
 }
 
@@ -345,17 +346,17 @@ void writeJson(const Args& args, const Experiment& e, Checks& checks, const std:
   js << "{\n  \"benchmark\": \"robustness (paper Fig. 2)\",\n  \"mode\": "
      << (args.quick ? "\"quick\"" : "\"full\"") << ",\n  \"machine\": " << machineJson(load_start)
      << ",\n  \"problem\": "
-     << bench::jsonString(
+     << bench::json::str(
             "panda, fingers locked (7 DOF); running dt*(0.5|q-q_ref|^2 + 0.5|v|^2 + "
             "0.5e-3|u-u_ref|^2), terminal 0.5|q_N-q_ref|^2 + 0.5|v_N|^2; q_ref = [0, pi/2, 0, "
             "pi/2, 0, pi/2, 0] clipped into the limits, u_ref = gravity(q_ref); T = 1, N = 50")
      << ",\n  \"initial_states\": "
-     << bench::jsonString(
+     << bench::json::str(
             "trial t: mt19937(seed + t); q0 = 7 draws U[-1, 1] clipped into the joint limits, "
             "then v0 = 7 draws U[-10, 10]")
      << ",\n  \"seed\": " << args.seed << ", \"trials\": " << args.trials
      << ", \"max_iterations\": " << args.max_iterations << ",\n  \"outcomes\": "
-     << bench::jsonString(
+     << bench::json::str(
             "converged: the solver's own test (kido: KKT <= 1e-8; crocoddyl: solve() true). "
             "diverged: exception, non-finite values (history or returned trajectory), a "
             "numerical failure reported by kido, or final cost > 1e3 x the initial guess's. "
@@ -364,8 +365,8 @@ void writeJson(const Args& args, const Experiment& e, Checks& checks, const std:
      << ",\n  \"checks\": {";
   bool first = true;
   for (const Check* c : checks.all()) {
-    js << (first ? "" : ", ") << bench::jsonString(c->name) << ": {\"worst\": " << bench::jsonNumber(c->worst)
-       << ", \"tolerance\": " << bench::jsonNumber(c->tolerance) << ", \"ok\": " << (c->ok ? "true" : "false")
+    js << (first ? "" : ", ") << bench::json::str(c->name) << ": {\"worst\": " << bench::json::num(c->worst)
+       << ", \"tolerance\": " << bench::json::num(c->tolerance) << ", \"ok\": " << (c->ok ? "true" : "false")
        << "}";
     first = false;
   }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "json.hpp"
+
 namespace bench {
 
 SolverSummary summarize(const SolverRun& run) {
@@ -25,44 +27,13 @@ SolverSummary summarize(const SolverRun& run) {
   return s;
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      out += ' ';
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string jsonNumber(double x) {
-  if (!std::isfinite(x)) return "null";
-  std::ostringstream o;
-  o.precision(10);
-  o << x;
-  return o.str();
-}
-
-std::string jsonSummary(const Summary& s) {
-  std::ostringstream o;
-  o << "{\"count\": " << s.count << ", \"median\": " << jsonNumber(s.median)
-    << ", \"q1\": " << jsonNumber(s.q1) << ", \"q3\": " << jsonNumber(s.q3)
-    << ", \"min\": " << jsonNumber(s.min) << ", \"max\": " << jsonNumber(s.max) << "}";
-  return o.str();
-}
-
 namespace {
 
 template <typename Get>
 std::string column(const std::vector<IterationRecord>& h, Get get) {
   std::ostringstream o;
   o << "[";
-  for (std::size_t k = 0; k < h.size(); ++k) o << (k ? ", " : "") << jsonNumber(get(h[k]));
+  for (std::size_t k = 0; k < h.size(); ++k) o << (k ? ", " : "") << json::num(get(h[k]));
   o << "]";
   return o.str();
 }
@@ -70,7 +41,7 @@ std::string column(const std::vector<IterationRecord>& h, Get get) {
 std::string vectorJson(const Eigen::VectorXd& v) {
   std::ostringstream o;
   o << "[";
-  for (Eigen::Index j = 0; j < v.size(); ++j) o << (j ? ", " : "") << jsonNumber(v[j]);
+  for (Eigen::Index j = 0; j < v.size(); ++j) o << (j ? ", " : "") << json::num(v[j]);
   o << "]";
   return o.str();
 }
@@ -81,14 +52,13 @@ std::string jsonTrial(const TrialRecord& t) {
   const auto& h = t.history;
   std::ostringstream o;
   o << "{\"trial\": " << t.trial << ", \"seed\": " << t.seed << ", \"q0\": " << vectorJson(t.q0)
-    << ", \"v0\": " << vectorJson(t.v0) << ", \"outcome\": " << jsonString(toString(t.outcome))
-    << ", \"status\": " << jsonString(t.status) << ", \"reason\": " << jsonString(t.reason)
-    << ", \"iterations\": " << t.iterations << ", \"time_ms\": " << jsonNumber(t.time_ms)
-    << ", \"final_measure\": " << jsonNumber(t.final_measure)
-    << ", \"initial_cost\": " << jsonNumber(t.initial_cost)
-    << ", \"final_cost\": " << jsonNumber(t.final_cost)
-    << ", \"rollout_drift\": " << jsonNumber(t.rollout_drift)
-    << ", \"one_step_defect\": " << jsonNumber(t.one_step_defect)
+    << ", \"v0\": " << vectorJson(t.v0) << ", \"outcome\": " << json::str(toString(t.outcome))
+    << ", \"status\": " << json::str(t.status) << ", \"reason\": " << json::str(t.reason)
+    << ", \"iterations\": " << t.iterations << ", \"time_ms\": " << json::num(t.time_ms)
+    << ", \"final_measure\": " << json::num(t.final_measure)
+    << ", \"initial_cost\": " << json::num(t.initial_cost) << ", \"final_cost\": " << json::num(t.final_cost)
+    << ", \"rollout_drift\": " << json::num(t.rollout_drift)
+    << ", \"one_step_defect\": " << json::num(t.one_step_defect)
     << ",\n       \"history\": {\"iteration\": " << column(h, [](const auto& r) { return r.iteration; })
     << ", \"measure\": " << column(h, [](const auto& r) { return r.measure; })
     << ", \"cost\": " << column(h, [](const auto& r) { return r.cost; })
@@ -103,11 +73,11 @@ std::string jsonTrial(const TrialRecord& t) {
 std::string jsonSolverRun(const SolverRun& run) {
   const SolverSummary s = summarize(run);
   std::ostringstream o;
-  o << "{\"name\": " << jsonString(run.name) << ", \"settings\": " << jsonString(run.settings)
-    << ", \"measure\": " << jsonString(run.measure) << ", \"tolerance\": " << jsonNumber(run.tolerance)
+  o << "{\"name\": " << json::str(run.name) << ", \"settings\": " << json::str(run.settings)
+    << ", \"measure\": " << json::str(run.measure) << ", \"tolerance\": " << json::num(run.tolerance)
     << ",\n     \"converged\": " << s.converged << ", \"diverged\": " << s.diverged
-    << ", \"stalled\": " << s.stalled << ", \"iterations_converged\": " << jsonSummary(s.iterations)
-    << ", \"time_ms_converged\": " << jsonSummary(s.time_ms) << ",\n     \"trials\": [";
+    << ", \"stalled\": " << s.stalled << ", \"iterations_converged\": " << json::summary(s.iterations)
+    << ", \"time_ms_converged\": " << json::summary(s.time_ms) << ",\n     \"trials\": [";
   for (std::size_t i = 0; i < run.trials.size(); ++i)
     o << (i ? "," : "") << "\n      " << jsonTrial(run.trials[i]);
   o << "]}";

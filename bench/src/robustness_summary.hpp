@@ -26,9 +26,6 @@ struct SolverSummary {
 
 SolverSummary summarize(const SolverRun& run);
 
-std::string jsonString(const std::string& s);
-std::string jsonNumber(double x);  ///< null if not finite
-std::string jsonSummary(const Summary& s);
 /// One trial with its per-iterate history as parallel arrays.
 std::string jsonTrial(const TrialRecord& t);
 /// One solver: settings, summary and every trial.
