@@ -71,7 +71,7 @@ target_compile_options(kido_bench_common PRIVATE ${KIDO_BENCH_WARNINGS})
 add_executable(bench_sweep
   src/bench_sweep.cpp src/args.cpp src/machine.cpp src/robots.cpp src/cases.cpp src/croc_runner.cpp
   src/croc_invdyn.cpp src/sweep.cpp src/checks.cpp src/goals.cpp src/report.cpp src/json_report.cpp
-  src/profile_mode.cpp)
+  src/profile_mode.cpp src/arm_problem.cpp)
 target_link_libraries(bench_sweep PRIVATE kido_bench_common)
 target_compile_options(bench_sweep PRIVATE ${KIDO_BENCH_WARNINGS})
 target_compile_definitions(bench_sweep PRIVATE
@@ -84,7 +84,7 @@ target_link_options(bench_sweep PRIVATE ${KIDO_BENCH_LINK_OPTIONS})
 # The paper's Fig. 2 robustness experiment (bench/run.sh --robustness; bench/plot_robustness.py plots it).
 add_executable(bench_robustness
   src/bench_robustness.cpp src/robustness_croc.cpp src/robustness_kido.cpp src/robustness_checks.cpp
-  src/robustness_trial.cpp src/robustness_summary.cpp)
+  src/robustness_trial.cpp src/robustness_summary.cpp src/arm_problem.cpp)
 target_link_libraries(bench_robustness PRIVATE kido_bench_common)
 target_compile_options(bench_robustness PRIVATE ${KIDO_BENCH_WARNINGS})
 target_compile_definitions(bench_robustness PRIVATE

@@ -3,24 +3,13 @@
 #include <cmath>
 #include <random>
 
+#include "arm_problem.hpp"
+
 namespace bench {
 
 namespace {
 
 using Eigen::VectorXd;
-
-std::shared_ptr<kido::Problem> regulationProblem(const std::shared_ptr<kido::Robot>& robot,
-                                                 const VectorXd& q_ref, const VectorXd& u_ref, int N,
-                                                 double T) {
-  const VectorXd ones = VectorXd::Ones(robot->nv());
-  auto problem = std::make_shared<kido::Problem>(robot, T, N);
-  problem->addRunningCost(std::make_shared<kido::ConfigurationCost>(*robot, ones, q_ref));
-  problem->addRunningCost(std::make_shared<kido::VelocityCost>(*robot, ones));
-  problem->addRunningCost(std::make_shared<kido::TorqueCost>(*robot, 1e-3 * ones, u_ref));
-  problem->addTerminalCost(std::make_shared<kido::ConfigurationCost>(*robot, ones, q_ref));
-  problem->addTerminalCost(std::make_shared<kido::VelocityCost>(*robot, ones));
-  return problem;
-}
 
 }  // namespace
 
@@ -42,7 +31,7 @@ Case makeRegulationCase(const RobotSpec& spec) {
   c.u_ref = c.kido_robot->gravityTorque(c.q_ref);
   const auto robot = c.kido_robot;
   const VectorXd qr = c.q_ref, ur = c.u_ref;
-  c.kidoProblem = [robot, qr, ur](int N, double T) { return regulationProblem(robot, qr, ur, N, T); };
+  c.kidoProblem = [robot, qr, ur](int N, double T) { return buildArmProblem(robot, qr, ur, N, T); };
   c.crocRunner = [robot, qr, ur](CrocMethod method, const CrocOptions& options) {
     return makeCrocRunner(method, robot->model(), qr, ur, options);
   };

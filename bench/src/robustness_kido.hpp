@@ -6,15 +6,10 @@
 #include <memory>
 #include <string>
 
+#include "arm_problem.hpp"
 #include "robustness_trial.hpp"
 
 namespace bench {
-
-/// The benchmark's arm problem (bench_arm.cpp before the sweep, croc_arm.cpp): running 0.5|q - q_ref|^2 +
-/// 0.5|v|^2 + 0.5e-3|u - u_ref|^2 (times dt), terminal 0.5|q_N - q_ref|^2 + 0.5|v_N|^2.
-std::shared_ptr<kido::Problem> buildArmProblem(const std::shared_ptr<kido::Robot>& robot,
-                                               const Eigen::VectorXd& q_ref, const Eigen::VectorXd& u_ref,
-                                               int num_stages, double horizon);
 
 /// Sets (q0, v0), initialises the solver as the paper does (q_i = q0, v_i = v0, a_i = u_i = 0,
 /// multipliers 0), solves and classifies the outcome: converged = SolverStatus::Converged (KKT error at
