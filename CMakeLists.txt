@@ -50,7 +50,8 @@ add_library(kido STATIC
   src/solver/solver.cpp
   src/solver/iteration_log.cpp
   src/riccati/riccati.cpp
-  src/solver/dense_newton.cpp)
+  src/solver/dense_newton.cpp
+  src/build_info.cpp)
 add_library(kido::kido ALIAS kido)
 target_include_directories(kido PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -62,6 +63,10 @@ target_compile_options(kido PRIVATE -Wall -Wextra -Wpedantic)
 # spread its larger products (nv >= ~30) over every core behind the user's back: 10-30x slower iterations on
 # a loaded machine, and "threads = 1" would not mean one thread.
 target_compile_definitions(kido PRIVATE EIGEN_DONT_PARALLELIZE)
+include(cmake/kidoSimd.cmake)
+kido_configure_simd(kido)
+target_compile_definitions(kido PRIVATE KIDO_SIMD_ISA="${KIDO_SIMD_ISA}" KIDO_VERSION="${PROJECT_VERSION}")
+message(STATUS "kido: KIDO_SIMD=${KIDO_SIMD}, compiled for ${KIDO_SIMD_ISA}")
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

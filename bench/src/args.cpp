@@ -34,7 +34,8 @@ std::vector<T> parseList(const std::string& text, Parse parse) {
       << " [--quick] [--json PATH] [--robots panda,iiwa,baxter,talos] [--horizons 50,100] [--threads 1,2]\n"
          "          [--repeats R] [--min-repeats R] [--budget SECONDS] [--states S] [--seed K]\n"
          "          [--max-iterations M] [--v-scale V] [--robots-dir DIR] [--iiwa-urdf PATH]\n"
-         "          [--profile kido|kido-noLS|fddp|ddp|intro --robots R [--profile-N N] [--profile-solves "
+         "          [--profile kido|kido-noLS|fddp|ddp|intro|phases --robots R [--profile-N N] "
+         "[--profile-solves "
          "K]]\n"
          "  --quick       1 repeat, no warm-up, 1 initial state, cells at N = 50 only (checks at 50 and "
          "100):\n"
@@ -46,7 +47,9 @@ std::vector<T> parseList(const std::string& text, Parse parse) {
          "  --v-scale     initial velocities uniform in [-V, V] (default 10, as in the paper)\n"
          "  --iiwa-urdf   the KUKA iiwa URDF (e.g. pybullet_data/kuka_iiwa/model.urdf); skipped if absent\n"
          "  --profile     only K solves (default 200, 1 thread) of one solver on the first robot given, for\n"
-         "                perf/callgrind; no table, no JSON\n";
+         "                perf/callgrind; no table, no JSON. --profile phases: kido's evaluate() and\n"
+         "                computeDirection() timed apart at each --threads count (K repeats, at "
+         "--profile-N)\n";
   std::exit(code);
 }
 
@@ -138,7 +141,7 @@ Args parseArgs(int argc, char** argv) {
     ok = ok && (r == "panda" || r == "iiwa" || r == "baxter" || r == "talos");
   if (!a.profile.empty())
     ok = ok && (a.profile == "kido" || a.profile == "kido-noLS" || a.profile == "fddp" ||
-                a.profile == "ddp" || a.profile == "intro");
+                a.profile == "ddp" || a.profile == "intro" || a.profile == "phases");
   if (!ok) usage(argv[0], 2);
   return a;
 }

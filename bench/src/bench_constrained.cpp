@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <kido/build_info.hpp>
 #include <pinocchio/config.hpp>
 #include <string>
 #include <vector>
@@ -150,7 +151,8 @@ bench::RunContext context(const Args& args) {
   c.kido_source = source ? source : "unknown";
   c.versions = std::string("kido ") + KIDO_BENCH_KIDO_VERSION + ", pinocchio " + PINOCCHIO_VERSION +
                ", crocoddyl " + CROCODDYL_VERSION;
-  c.build = std::string(__VERSION__) + "; " + KIDO_BENCH_BUILD_FLAGS;
+  c.build =
+      std::string(__VERSION__) + "; " + KIDO_BENCH_BUILD_FLAGS + "; kido SIMD " + kido::simdInstructionSet();
   return c;
 }
 

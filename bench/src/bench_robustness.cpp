@@ -335,8 +335,9 @@ std::string machineJson(const std::string& load_start) {
     << ", \"kido_source\": " << bench::json::str(source ? source : "unknown")
     << ", \"pinocchio\": " << bench::json::str(PINOCCHIO_VERSION)
     << ", \"crocoddyl\": " << bench::json::str(CROCODDYL_VERSION)
-    << ", \"compiler\": " << bench::json::str(__VERSION__)
-    << ", \"build\": " << bench::json::str(KIDO_BENCH_BUILD_FLAGS) << "}";
+    << ", \"compiler\": " << bench::json::str(__VERSION__) << ", \"build\": "
+    << bench::json::str(std::string(KIDO_BENCH_BUILD_FLAGS) + "; kido SIMD " + kido::simdInstructionSet())
+    << "}";
   return o.str();
 }
 

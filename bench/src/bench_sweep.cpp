@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <kido/build_info.hpp>
 #include <pinocchio/config.hpp>
 
 #include "args.hpp"
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
   info.pinocchio_version = PINOCCHIO_VERSION;
   info.crocoddyl_version = CROCODDYL_VERSION;
   info.compiler = __VERSION__;
-  info.build_flags = KIDO_BENCH_BUILD_FLAGS;
+  info.build_flags = std::string(KIDO_BENCH_BUILD_FLAGS) + "; kido SIMD " + kido::simdInstructionSet();
   info.eigen_threads = Eigen::nbThreads();
   info.horizons = args.horizons;
   info.threads = args.threads;
@@ -91,6 +92,11 @@ int main(int argc, char** argv) {
   for (const Case& c : cases)
     entries.push_back({&c, makeInitialStates(c, args.states, args.seed, args.v_scale)});
 
+  if (args.profile == "phases") {
+    runPhases(cases.front(), entries.front().states, args.profile_N, args.threads, args.profile_solves,
+              settings);
+    return 0;
+  }
   if (!args.profile.empty()) {
     runProfile(cases.front(), entries.front().states, args.profile, args.profile_N, args.profile_solves,
                settings);

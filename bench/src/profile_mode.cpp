@@ -2,8 +2,46 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <vector>
 
 namespace bench {
+
+namespace {
+
+double median(std::vector<double> x) {
+  std::sort(x.begin(), x.end());
+  return x.empty() ? 0.0 : x[x.size() / 2];
+}
+
+}  // namespace
+
+void runPhases(const Case& c, const std::vector<InitialState>& states, int N, const std::vector<int>& threads,
+               int repeats, const SweepSettings& settings) {
+  // The two halves of one iteration, each timed alone: the parallel part (Algorithm 1 lines 1-3 over all
+  // stages: dynamics, derivatives, costs, condensing) and the serial part (Riccati recursion lines 4-6,
+  // then the expansion lines 7-9). Both at the first iterate of the first state, repeated.
+  auto problem = c.kidoProblem(N, settings.horizon);
+  problem->setInitialState(states.front().q0, states.front().v0);
+  for (int t : threads) {
+    kido::SolverOptions options;
+    options.threads = t;
+    kido::Solver solver(problem, options);
+    std::vector<double> evaluate_ms, direction_ms;
+    for (int k = 0; k < repeats + 3; ++k) {  // 3 warm-up rounds
+      auto start = Clock::now();
+      solver.evaluate();
+      const double e = millisecondsSince(start);
+      start = Clock::now();
+      solver.computeDirection();
+      const double d = millisecondsSince(start);
+      if (k >= 3) evaluate_ms.push_back(e), direction_ms.push_back(d);
+    }
+    std::printf(
+        "phases %s N=%d threads=%d: evaluate (lines 1-3) %.4f ms, Riccati + expansion (4-9) %.4f ms "
+        "(medians of %d)\n",
+        c.name.c_str(), N, t, median(evaluate_ms), median(direction_ms), repeats);
+  }
+}
 
 void runProfile(const Case& c, const std::vector<InitialState>& states, const std::string& solver, int N,
                 int solves, const SweepSettings& settings) {

@@ -1,5 +1,6 @@
 #pragma once
 // Everything a C++ user of kido needs, in one include.
+#include "kido/build_info.hpp"
 #include "kido/ocp/constraint.hpp"
 #include "kido/ocp/cost.hpp"
 #include "kido/ocp/frame_costs.hpp"

@@ -2,6 +2,8 @@
 // becomes ValueError.
 #include <nanobind/nanobind.h>
 
+#include "kido/build_info.hpp"
+
 namespace nb = nanobind;
 
 namespace kido::python {
@@ -15,4 +17,8 @@ NB_MODULE(_kido, m) {
   kido::python::bindRobot(m);
   kido::python::bindOcp(m);
   kido::python::bindSolver(m);
+  m.def(
+      "simd_instruction_set", &kido::simdInstructionSet,
+      "The vector instruction set the C++ core was compiled for ('avx2-fma' or 'default'); set at build time "
+      "by the CMake option KIDO_SIMD (auto, avx2, off).");
 }

@@ -38,6 +38,7 @@ from ._kido import (
     TorqueLimits,
     VelocityCost,
     VelocityLimits,
+    simd_instruction_set,
 )
 from . import paper, robots
 from ._paths import cmake_prefix_path
@@ -70,4 +71,5 @@ __all__ = [
     "cmake_prefix_path",
     "paper",
     "robots",
+    "simd_instruction_set",
 ]
