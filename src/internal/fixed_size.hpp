@@ -12,6 +12,12 @@ namespace kido::internal {
 
 constexpr int times(int k, int nv) { return nv == Eigen::Dynamic ? Eigen::Dynamic : k * nv; }
 
+/// The block stride of the padded stage layout for a compile-time nv: nv rounded up to whole AVX packets
+/// (4 doubles), so every column of an n x n block is whole packets (7 -> 8, 14 -> 16). With 7 rows Eigen
+/// can only use 2-wide packets plus a scalar remainder; with 8 it uses 4-wide ones. Run-time sizes are
+/// not padded: their products go through Eigen's blocked kernels, which handle any size.
+constexpr int padded(int nv) { return nv == Eigen::Dynamic ? Eigen::Dynamic : (nv + 3) / 4 * 4; }
+
 template <int R, int C>
 using MapMatrix = Eigen::Map<Eigen::Matrix<double, R, C>>;
 template <int R, int C>
@@ -47,6 +53,14 @@ decltype(auto) dispatchNv(int nv, F&& f) {
     default:
       return f(std::integral_constant<int, Eigen::Dynamic>{});
   }
+}
+
+/// padded(nv) at run time: the block stride np of the LQ stages and Riccati factors for this nv.
+inline int paddedDimension(int nv) {
+  return dispatchNv(nv, [nv](auto c) {
+    constexpr int NP = padded(decltype(c)::value);
+    return NP == Eigen::Dynamic ? nv : NP;
+  });
 }
 
 }  // namespace kido::internal

@@ -166,8 +166,7 @@ void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
     if (i < N)
       evaluateStage(*problem_, i, s, *stages_[i], riccati_.stage(i), exact_hessian, barrier_);
     else
-      evaluateTerminal(*problem_, s, *stages_[N], riccati_.terminalHessian(), riccati_.terminalGradient(),
-                       barrier_);
+      evaluateTerminal(*problem_, s, *stages_[N], riccati_.terminal(), barrier_);
   });
   initialStateResidual(*problem_, s, initial_residual_);
   // Serial reduction in a fixed order, so any thread count gives the same numbers.

@@ -26,7 +26,9 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
   Lv = Vector::Zero(n);
   La = Vector::Zero(terminal ? 0 : n);
   Lu = Vector::Zero(terminal ? 0 : n);
-  condensing_factor = Matrix::Zero(3 * n, n);
+  condensing_factor = Matrix::Zero(3 * riccatiBlockStride(n), n);
+  sqrt_weight = Vector::Zero(n);
+  Huu_dID = Matrix::Zero(n, 3 * n);
   gu_plus_Huu_e = Vector::Zero(n);
   beta_dt = Vector::Zero(n);
   // Inequalities other than boxes fill off-diagonal blocks of H: then it is cleared and added in full.
@@ -70,16 +72,19 @@ bool isNonNegativeDiagonal(const M& A, int n) {
   return true;
 }
 
-/// (9)–(11) and the condensing (21)–(22) of stage i, on fixed-size views when nv allows.
+/// (9)–(11) and the condensing (21)–(22) of stage i, on fixed-size views when nv allows. The condensed
+/// Hessian and gradient go to the LQ stage's padded layout (block stride np, see riccati.hpp).
 template <int NV>
 void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, StageKKTData& data,
                                    LQStage& lq) {
-  const int n = NV == Eigen::Dynamic ? nv : NV;  // a compile-time constant where it can be
+  constexpr int NP = internal::padded(NV);
+  const int n = NV == Eigen::Dynamic ? nv : NV;  // compile-time constants where they can be
+  const int np = NP == Eigen::Dynamic ? nv : NP;
   using internal::ConstMapBlock;
   using internal::ConstMapMatrix;
   using internal::MapMatrix;
   using internal::product;
-  constexpr int NZ = internal::times(3, NV);
+  constexpr int NZ = internal::times(3, NV), NZP = internal::times(3, NP);
   const int ld = 4 * n;  // leading dimension of the stage Hessian over (q, v, a, u)
   const ConstMapMatrix<NV, NZ> D(data.dID.data(), n, 3 * n);
   const ConstMapMatrix<NV, 1> beta(s.beta[i].data(), n), lambda(s.lambda[i].data(), n),
@@ -90,11 +95,12 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
   const ConstMapBlock<NV, NV> Huu(data.H.data() + 3 * n * ld + 3 * n, n, n, Eigen::OuterStride<>(ld));
   MapMatrix<NV, 1> Lq(data.Lq.data(), n), Lv(data.Lv.data(), n), La(data.La.data(), n), Lu(data.Lu.data(), n),
       gu_plus_Huu_e(data.gu_plus_Huu_e.data(), n);
-  MapMatrix<NZ, NZ> Q(lq.H.data(), 3 * n, 3 * n);
-  MapMatrix<NZ, 1> h(lq.h.data(), 3 * n);
+  MapMatrix<NZP, NZP> Q(lq.H.data(), 3 * np, 3 * np);
+  MapMatrix<NZP, 1> h(lq.h.data(), 3 * np);
   auto cols = [n](const auto& M, int k) { return M.template middleCols<NV>(k * n, n); };
-  auto rows = [n](const auto& M, int k) { return M.template middleRows<NV>(k * n, n); };
-  auto block = [n](auto& M, int r, int c) { return M.template block<NV, NV>(r * n, c * n, n, n); };
+  // Block (r, c) of the padded Q: its n x n top-left corner holds the entries, the rest stays zero.
+  auto qblock = [n, np](auto& M, int r, int c) { return M.template block<NV, NV>(r * np, c * np, n, n); };
+  auto hblock = [n](const auto& M, int r, int c) { return M.template block<NV, NV>(r * n, c * n, n, n); };
 
   // (9)–(11) with δ's Jacobians ±I (Euclidean tangent). β enters through ID_z^T β Δτ.
   Lq.noalias() = dt * product<NV>(cols(D, 0).transpose(), beta);
@@ -116,46 +122,62 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
   // Condensing (21)–(22). Each cost depends on one variable and ID does not depend on u, so L_zu = 0 for
   // z in (q, v, a): only ID_ỹ^T L_uu ID_ỹ and ID_ỹ^T (L_u + L_uu (ID - u)) remain. Solving for the new
   // multipliers (not increments) drops the multiplier terms: β cancels between L_z and ID_z^T L_u, and
-  // λ, γ are unknowns. ID_ỹ^T L_uu ID_ỹ is symmetric: the upper blocks are formed, then mirrored.
+  // λ, γ are unknowns.
   if (isNonNegativeDiagonal(Huu, n)) {
-    // L_uu = W diagonal: ID_ỹ^T W ID_ỹ = S^T S with S = W^{1/2} ID_ỹ, stored transposed (3n x n) so each
-    // block product runs down contiguous columns.
-    MapMatrix<NZ, NV> St(data.condensing_factor.data(), 3 * n, n);
-    St.noalias() = D.transpose() * Huu.diagonal().cwiseSqrt().asDiagonal();
-    for (int c = 0; c < 3; ++c)
-      for (int r = 0; r <= c; ++r)
-        block(Q, r, c).noalias() = product<NV>(rows(St, r), rows(St, c).transpose());
+    // L_uu = W diagonal: ID_ỹ^T W ID_ỹ = T T^T with T = ID_ỹ^T W^{1/2} (3n x n), stored padded (3np x n,
+    // zero rows in the padding) so that T T^T is a product of whole-packet columns into the padded Q.
+    MapMatrix<NZP, NV> T(data.condensing_factor.data(), 3 * np, n);
+    data.sqrt_weight = Huu.diagonal().cwiseSqrt();
+    const ConstMapMatrix<NV, 1> sqrt_w(data.sqrt_weight.data(), n);
+    for (int r = 0; r < 3; ++r)
+      T.template middleRows<NV>(r * np, n).noalias() = cols(D, r).transpose() * sqrt_w.asDiagonal();
+    if constexpr (NV == Eigen::Dynamic) {
+      // Large robots: a symmetric rank-n update (half the flops of the full product), mirrored.
+      Q.setZero();
+      Q.template selfadjointView<Eigen::Lower>().rankUpdate(T);
+      Q.template triangularView<Eigen::StrictlyUpper>() = Q.transpose();
+    } else {
+      Q.noalias() = T.lazyProduct(T.transpose());
+    }
   } else {
-    MapMatrix<NV, NZ> HuuD(data.condensing_factor.data(), n, 3 * n);
+    MapMatrix<NV, NZ> HuuD(data.Huu_dID.data(), n, 3 * n);
     HuuD.noalias() = product<NV>(Huu, D);
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r <= c; ++r)
-        block(Q, r, c).noalias() = product<NV>(cols(D, r).transpose(), cols(HuuD, c));
+        qblock(Q, r, c).noalias() = product<NV>(cols(D, r).transpose(), cols(HuuD, c));
+    for (int c = 0; c < 3; ++c)
+      for (int r = c + 1; r < 3; ++r) qblock(Q, r, c) = qblock(Q, c, r).transpose();
   }
-  for (int c = 0; c < 3; ++c)
-    for (int r = c + 1; r < 3; ++r) block(Q, r, c) = block(Q, c, r).transpose();
-  if (data.hessian_coupled) {
-    Q += Hyy;
-  } else {  // the cost Hessian is block diagonal (each cost depends on one variable)
-    for (int k = 0; k < 3; ++k) block(Q, k, k) += Hyy.template block<NV, NV>(k * n, k * n, n, n);
+  for (int c = 0; c < 3; ++c) {
+    if (data.hessian_coupled) {
+      for (int r = 0; r < 3; ++r) qblock(Q, r, c) += hblock(Hyy, r, c);
+    } else {  // the cost Hessian is block diagonal (each cost depends on one variable)
+      qblock(Q, c, c) += hblock(Hyy, c, c);
+    }
   }
   // The inequalities' condensed slacks and duals (L̄ of the paper) add to the gradient over (q, v, a, u).
   gu_plus_Huu_e = gu;
-  h = data.g.head(3 * n);
-  if (has_inequalities) {
-    gu_plus_Huu_e += ConstMapMatrix<NV, 1>(data.ineq.barrier_gradient.data() + 3 * n, n);
-    h += ConstMapMatrix<NZ, 1>(data.ineq.barrier_gradient.data(), 3 * n);
-  }
+  if (has_inequalities) gu_plus_Huu_e += ConstMapMatrix<NV, 1>(data.ineq.barrier_gradient.data() + 3 * n, n);
   gu_plus_Huu_e.noalias() += product<NV>(Huu, e);
-  h.noalias() += product<NV>(D.transpose(), gu_plus_Huu_e);
+  for (int r = 0; r < 3; ++r) {
+    auto hr = h.template segment<NV>(r * np, n);
+    hr = data.g.template segment<NV>(r * n, n);
+    if (has_inequalities) hr += data.ineq.barrier_gradient.template segment<NV>(r * n, n);
+    hr.noalias() += product<NV>(cols(D, r).transpose(), gu_plus_Huu_e);
+  }
   if (data.ineq.couples_controls) {
     // An inequality coupling u with (q, v, a) makes L_zu non-zero: the general terms of (21)/(22),
     // ID^T L_uz + L_zu ID and L_zu (ID - u).
     const ConstMapBlock<NZ, NV> Hyu(data.H.data() + 3 * n * ld, 3 * n, n, Eigen::OuterStride<>(ld));
-    MapMatrix<NZ, NZ> Q_full(lq.H.data(), 3 * n, 3 * n);
-    Q_full.noalias() += Hyu * D;
-    Q_full.noalias() += D.transpose() * Hyu.transpose();
-    h.noalias() += Hyu * e;
+    for (int r = 0; r < 3; ++r) {
+      const auto Hru = Hyu.template middleRows<NV>(r * n, n);
+      for (int c = 0; c < 3; ++c) {
+        qblock(Q, r, c).noalias() += Hru * cols(D, c);
+        qblock(Q, r, c).noalias() +=
+            cols(D, r).transpose() * Hyu.template middleRows<NV>(c * n, n).transpose();
+      }
+      h.template segment<NV>(r * np, n).noalias() += Hru * e;
+    }
   }
 }
 
@@ -228,7 +250,8 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
   rv = v - s.v[i + 1] + dt * a;
 
   stationarityAndCondensing(n, dt, s, i, data, lq);
-  lq.b = data.state_residual;
+  lq.offsetSegment(0) = rq;
+  lq.offsetSegment(1) = rv;
 
   data.primal_squared = data.state_residual.squaredNorm() + dt * dt * data.id_residual.squaredNorm();
   data.dual_squared =
@@ -236,8 +259,8 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
   data.constraint_l1 = data.state_residual.lpNorm<1>() + dt * data.id_residual.lpNorm<1>();
 }
 
-void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Eigen::MatrixXd& H_N,
-                      Eigen::VectorXd& h_N, double barrier) {
+void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, LQTerminal& terminal,
+                      double barrier) {
   const Robot& robot = problem.robot();
   const int n = robot.nv();
   const int N = problem.numStages();
@@ -248,12 +271,15 @@ void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& d
   // (8) with δ_{q_N}(q_{N-1}, q_N) = -I.
   data.Lq = data.g.head(n) - s.lambda[N];
   data.Lv = data.g.tail(n) - s.gamma[N];
-  H_N = data.H;
-  h_N = data.g;
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) terminal.hessianBlock(r, c) = data.H.block(r * n, c * n, n, n);
+    terminal.gradientSegment(r) = data.g.segment(r * n, n);
+  }
   if (data.ineq.m > 0) {
     data.Lq += data.ineq.g_nu.head(n);
     data.Lv += data.ineq.g_nu.tail(n);
-    h_N += data.ineq.barrier_gradient;
+    terminal.gradientSegment(0) += data.ineq.barrier_gradient.head(n);
+    terminal.gradientSegment(1) += data.ineq.barrier_gradient.tail(n);
   }
   data.primal_squared = 0;
   data.dual_squared = data.Lq.squaredNorm() + data.Lv.squaredNorm();

@@ -331,11 +331,12 @@ TEST(StateEquation, LinearisationIsTheRiccatiDynamics) {
         kido::LQStage lq(n);
         auto residual = [&](const kido::Solution& s) -> Vector {
           kido::evaluateStage(*problem, i, s, data, lq);
-          EXPECT_EQ(lq.b, data.state_residual);
+          EXPECT_EQ(lq.offsetSegment(0), data.state_residual.head(robot.nv()));
+          EXPECT_EQ(lq.offsetSegment(1), data.state_residual.tail(robot.nv()));
           return data.state_residual;
         };
         // (4) as a function of each of q_i, v_i, a_i, u_i, q_{i+1}, v_{i+1}.
-        auto fd = [&](std::vector<Vector> kido::Solution::*member, int stage) {
+        auto fd = [&](std::vector<Vector> kido::Solution::* member, int stage) {
           kido::Solution s = s0;
           Vector& x = (s.*member)[stage];
           const Vector x0 = x;
@@ -419,7 +420,7 @@ double lagrangian(const kido::Problem& p, const kido::Solution& s) {
 
 /// Gradient of the Lagrangian with respect to one primal block, by central differences.
 Vector fdLagrangianGradient(const kido::Problem& p, const kido::Solution& s0,
-                            std::vector<Vector> kido::Solution::*member, int stage) {
+                            std::vector<Vector> kido::Solution::* member, int stage) {
   const Robot& robot = p.robot();
   kido::Solution s = s0;
   const int n = robot.nv();

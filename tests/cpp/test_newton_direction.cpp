@@ -2,6 +2,7 @@
 // against kido::solveDenseNewtonSystem, which assembles the full uncondensed KKT system in all primal
 // variables and multipliers and solves it by LU, using none of the solver's structure.
 
+#include "kido/build_info.hpp"
 #include "kido/solver/dense_newton.hpp"
 #include "kido/solver/stage_kkt.hpp"
 #include "test_common.hpp"
@@ -174,7 +175,15 @@ TEST(NewtonDirection, OneAndTwoThreadsGiveIdenticalDirections) {
     EXPECT_EQ(s1.cost(), s2.cost());
     ASSERT_TRUE(s1.computeDirection());
     ASSERT_TRUE(s2.computeDirection());
-    expectDirectionsIdentical(s1.direction(), s2.direction());
+    if (std::string(kido::simdInstructionSet()) == "default") {
+      expectDirectionsIdentical(s1.direction(), s2.direction());
+    } else {
+      // With AVX, Eigen peels its loops over fixed-size objects (pinocchio's kinematics, the frame costs)
+      // up to the next 32-byte boundary, and a worker thread's stack sits at a different offset from it
+      // than the main thread's: the same sums are then split differently, a round-off-level difference.
+      // Bitwise identity holds with KIDO_SIMD=off (16-byte packets, every address aligned to them).
+      expectDirectionsNear(s1.direction(), s2.direction(), 1e-14);
+    }
   }
 }
 

@@ -31,7 +31,9 @@ struct StageKKTData {
   Vector id_residual;        ///< ID(q, v, a) - u, of (2)
   Vector state_residual;     ///< (4): (δ(q_i, q_{i+1}) + v_i Δτ, v_i - v_{i+1} + a_i Δτ)
   Vector Lq, Lv, La, Lu;     ///< stationarity residuals (8)–(11)
-  Matrix condensing_factor;  ///< W^{1/2} ID_ỹ transposed (3n x n) if L_uu = W is diagonal, else L_uu ID_ỹ
+  Matrix condensing_factor;  ///< ID_ỹ^T W^{1/2} if L_uu = W is diagonal: 3np x n, padded like the LQ stages
+  Vector sqrt_weight;        ///< W^{1/2} of the diagonal L_uu
+  Matrix Huu_dID;            ///< L_uu ID_ỹ (n x 3n) if L_uu is not diagonal
   Vector gu_plus_Huu_e;      ///< L_u + L_uu (ID - u)
   Vector beta_dt;            ///< β_i Δτ, weights of the exact inverse-dynamics Hessian
 
@@ -50,9 +52,9 @@ struct StageKKTData {
 void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
                    bool exact_hessian = false, double barrier = 0);
 
-/// Terminal stage: φ, its derivatives and (8); H_N, h_N of the LQ subproblem.
-void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Eigen::MatrixXd& H_N,
-                      Eigen::VectorXd& h_N, double barrier = 0);
+/// Terminal stage: φ, its derivatives and (8); the terminal cost H_N, h_N of the LQ subproblem.
+void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, LQTerminal& terminal,
+                      double barrier = 0);
 
 /// Recovers Δu_i from (19), the new β_i from (16), and Δs_i, Δν_i once Δq_i, Δv_i, Δa_i are known.
 void expandStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, Direction& d);
