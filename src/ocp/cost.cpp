@@ -62,6 +62,29 @@ void CostTerm::calcDiff(CostData& data, const Robot& robot, RobotData& robot_dat
   H.noalias() += scale * data.JtW * data.J;
 }
 
+double CostTerm::calcAndDiff(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x,
+                             double scale, Vector& gradient, Matrix& hessian) const {
+  if (!hasIdentityJacobian()) {
+    const double value = calc(data, robot, robot_data, x);
+    calcDiff(data, robot, robot_data, x, scale, gradient, hessian);
+    return value;
+  }
+  // Identity Jacobian (residual = variable - reference): gradient W r and diagonal Hessian W, in one pass
+  // over the residual (the solver calls this for every stage and iteration).
+  residual(data, robot, robot_data, x);
+  const int nv = residualSize();
+  const int offset = static_cast<int>(variable_) * nv;
+  double twice_value = 0;
+  for (int j = 0; j < nv; ++j) {
+    const double wr = weight_[j] * data.r[j];
+    data.weighted[j] = wr;
+    twice_value += data.r[j] * wr;
+    gradient[offset + j] += scale * wr;
+    hessian(offset + j, offset + j) += scale * weight_[j];
+  }
+  return 0.5 * twice_value;
+}
+
 void CostTerm::residualJacobian(CostData& data, const Robot&, RobotData&, const StagePoint&) const {
   data.J.setIdentity();
 }

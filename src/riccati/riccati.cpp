@@ -13,44 +13,41 @@ using internal::MapMatrix;
 using internal::product;
 using internal::times;
 
-// Cholesky factorisation of Q_ww in place (lower triangle). Plain loops: with a compile-time size they are
-// fully unrolled, and at run-time sizes <= ~40 they beat Eigen's blocked LLT, whose set-up dominates.
-template <typename M>
-bool choleskyInPlace(M& A, Eigen::Index n) {
+// Cholesky factorisation Q_ww = L L^T in place (lower triangle), then Linv = L^{-1} by forward substitution
+// on the identity (column c of L^{-1} is zero above row c). Plain loops: with a compile-time size they are
+// fully unrolled, and at run-time sizes <= ~40 they beat Eigen's blocked LLT, whose set-up dominates. The
+// n reciprocals of L's diagonal (kept on Linv's diagonal) replace every other division.
+template <typename M, typename Out>
+bool choleskyInverse(M& A, Out& Linv, Eigen::Index n) {
+  Linv.setZero();
   for (Eigen::Index j = 0; j < n; ++j) {
     double d = A(j, j);
     for (Eigen::Index k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
     if (!(d > 0)) return false;  // also catches NaN
-    const double ljj = std::sqrt(d);
+    const double ljj = std::sqrt(d), inv = 1.0 / ljj;
     A(j, j) = ljj;
+    Linv(j, j) = inv;
     for (Eigen::Index i = j + 1; i < n; ++i) {
       double s = A(i, j);
       for (Eigen::Index k = 0; k < j; ++k) s -= A(i, k) * A(j, k);
-      A(i, j) = s / ljj;
+      A(i, j) = s * inv;
+    }
+  }
+  for (Eigen::Index c = 0; c < n; ++c) {
+    for (Eigen::Index i = c + 1; i < n; ++i) {
+      double s = 0;
+      for (Eigen::Index k = c; k < i; ++k) s -= A(i, k) * Linv(k, c);
+      Linv(i, c) = s * Linv(i, i);
     }
   }
   return true;
 }
 
-/// Linv = L^{-1} for L in the lower triangle of `factor`, by forward substitution on the identity; column c
-/// of L^{-1} is zero above row c, so each column's substitution starts there.
-template <typename L, typename Out>
-void invertLower(const L& factor, Out& Linv, Eigen::Index n) {
-  Linv.setZero();
-  for (Eigen::Index c = 0; c < n; ++c) {
-    Linv(c, c) = 1.0 / factor(c, c);
-    for (Eigen::Index i = c + 1; i < n; ++i) {
-      double s = 0;
-      for (Eigen::Index k = c; k < i; ++k) s -= factor(i, k) * Linv(k, c);
-      Linv(i, c) = s / factor(i, i);
-    }
-  }
-}
-
 /// One backward step; NV is nv at compile time or Eigen::Dynamic, NP = padded(NV) the block stride.
-/// Returns false if Q_ww is not positive definite.
+/// Reads only the upper blocks (r <= c) of the stage Hessian. Returns false if Q_ww is not positive definite.
 template <int NV>
-bool backwardStepImpl(int nv, double dt, const LQStage& s, const RiccatiFactor& next, RiccatiFactor& f) {
+bool backwardStepImpl(int nv, double dt, const LQStage& s, const RiccatiFactor& next, RiccatiFactor& f,
+                      RiccatiWorkspace& work) {
   constexpr int NP = internal::padded(NV);
   const int n = NV == Eigen::Dynamic ? nv : NV;  // compile-time constants where they can be: loops unroll
   const int np = NP == Eigen::Dynamic ? nv : NP;
@@ -60,11 +57,11 @@ bool backwardStepImpl(int nv, double dt, const LQStage& s, const RiccatiFactor& 
   const ConstMapMatrix<NZ, NZ> H(s.H.data(), 3 * np, 3 * np);
   const ConstMapMatrix<NZ, 1> h(s.h.data(), 3 * np);
   const ConstMapMatrix<NX, 1> b(s.b.data(), 2 * np);
-  MapMatrix<NX, NX> P(f.P.data(), 2 * np, 2 * np), Qxx(f.Qxx.data(), 2 * np, 2 * np);
-  MapMatrix<NX, 1> p(f.p.data(), 2 * np), qx(f.qx.data(), 2 * np), c(f.c.data(), 2 * np);
-  MapMatrix<NX, NP> Qxw(f.Qxw.data(), 2 * np, np), Zt(f.Zt.data(), 2 * np, np);
-  MapMatrix<NP, NP> Qww(f.Qww.data(), np, np), Linv(f.Linv.data(), np, np);
-  MapMatrix<NP, 1> k(f.k.data(), np), qw(f.qw.data(), np), z(f.z.data(), np);
+  MapMatrix<NX, NX> P(f.P.data(), 2 * np, 2 * np);
+  MapMatrix<NX, 1> p(f.p.data(), 2 * np), c(work.c.data(), 2 * np);
+  MapMatrix<NX, NP> Qxw(work.Qxw.data(), 2 * np, np), Zt(f.Zt.data(), 2 * np, np);
+  MapMatrix<NP, NP> Qww(work.Qww.data(), np, np), Linv(f.Linv.data(), np, np);
+  MapMatrix<NP, 1> k(f.k.data(), np), qw(work.qw.data(), np), z(f.z.data(), np);
   auto block = [np](auto& M, int r, int col) { return M.template block<NP, NP>(r * np, col * np, np, np); };
   const auto Pqq = block(Pn, 0, 0), Pqv = block(Pn, 0, 1), Pvq = block(Pn, 1, 0), Pvv = block(Pn, 1, 1);
 
@@ -73,53 +70,44 @@ bool backwardStepImpl(int nv, double dt, const LQStage& s, const RiccatiFactor& 
   c += pn;
   const auto cq = c.template segment<NP>(0, np), cv = c.template segment<NP>(np, np);
 
-  // Q_xx = H_xx + A^T P A, with A^T P A written in blocks (no products with A).
-  Qxx = H.template block<NX, NX>(0, 0, 2 * np, 2 * np);
-  block(Qxx, 0, 0) += Pqq;
-  block(Qxx, 0, 1) += dt * Pqq + Pqv;
-  block(Qxx, 1, 0) += dt * Pqq + Pvq;
-  block(Qxx, 1, 1) += (dt * dt) * Pqq + dt * (Pqv + Pvq) + Pvv;
+  // Q_xx = H_xx + A^T P A, with A^T P A written in blocks (no products with A), formed in P's storage:
+  // P = Q_xx - Z^T Z below. Q_xx is symmetric: its (v, q) block is not formed.
+  block(P, 0, 0) = block(H, 0, 0) + Pqq;
+  block(P, 0, 1) = block(H, 0, 1) + dt * Pqq + Pqv;
+  block(P, 1, 1) = block(H, 1, 1) + (dt * dt) * Pqq + dt * (Pqv + Pvq) + Pvv;
   // Q_xw = H_xw + A^T P B = H_xw + [Δτ P_qv; Δτ² P_qv + Δτ P_vv].
-  Qxw = H.template block<NX, NP>(0, 2 * np, 2 * np, np);
-  block(Qxw, 0, 0) += dt * Pqv;
-  block(Qxw, 1, 0) += (dt * dt) * Pqv + dt * Pvv;
+  block(Qxw, 0, 0) = block(H, 0, 2) + dt * Pqv;
+  block(Qxw, 1, 0) = block(H, 1, 2) + (dt * dt) * Pqv + dt * Pvv;
   // Q_ww = H_ww + B^T P B = H_ww + Δτ² P_vv, with the identity in the padding: the factorisation and the
   // inverse then keep the padding of every product zero.
   Qww = block(H, 2, 2) + (dt * dt) * Pvv;
   for (int j = n; j < np; ++j) Qww(j, j) = 1.0;
-  // q_x = h_x + A^T c, q_w = h_w + B^T c.
-  qx = h.template segment<NX>(0, 2 * np);
-  qx.template segment<NP>(0, np) += cq;
-  qx.template segment<NP>(np, np) += dt * cq + cv;
+  // q_x = h_x + A^T c (in p's storage), q_w = h_w + B^T c.
+  p = h.template segment<NX>(0, 2 * np);
+  p.template segment<NP>(0, np) += cq;
+  p.template segment<NP>(np, np) += dt * cq + cv;
   qw = h.template segment<NP>(2 * np, np) + dt * cv;
 
   // With Q_ww = L L^T and Z = L^{-1} Q_wx, z = L^{-1} q_w: P = Q_xx - Z^T Z (a symmetric rank-n update,
   // half the work of Q_xx + Q_xw K), p = q_x - Z^T z, k = -L^{-T} z. The gain K = -L^{-T} Z is not formed:
   // the forward pass applies it as -L^{-T} (Z x), two matrix-vector products instead of a matrix product.
   // Z is kept transposed, Z^T = Q_xw L^{-T}, so that Z^T Z runs down its contiguous columns.
-  if (!choleskyInPlace(Qww, np)) return false;
   // L^{-1} explicitly: then every solve is a fixed-size matrix product (vectorised), not a substitution.
-  invertLower(Qww, Linv, np);
+  if (!choleskyInverse(Qww, Linv, np)) return false;
   z.noalias() = Linv * qw;
-  // P is symmetric: its (q, q), (q, v) and (v, v) blocks are formed, (v, q) mirrored.
   if constexpr (NV == Eigen::Dynamic) {
     // Large robots: triangular and symmetric rank-n products (half the flops of the full ones).
     Zt.noalias() = Qxw * Linv.transpose().template triangularView<Eigen::Upper>();
-    P = Qxx;
-    P.template selfadjointView<Eigen::Lower>().rankUpdate(Zt, -1.0);
-    P.template triangularView<Eigen::StrictlyUpper>() = P.transpose();
+    P.template selfadjointView<Eigen::Upper>().rankUpdate(Zt, -1.0);
+    P.template triangularView<Eigen::StrictlyLower>() = P.transpose();
   } else {
     Zt.noalias() = product<NV>(Qxw, Linv.transpose());
     const auto Ztq = Zt.template topRows<NP>(np), Ztv = Zt.template bottomRows<NP>(np);
-    block(P, 0, 0) = block(Qxx, 0, 0);
     block(P, 0, 0).noalias() -= product<NV>(Ztq, Ztq.transpose());
-    block(P, 0, 1) = block(Qxx, 0, 1);
     block(P, 0, 1).noalias() -= product<NV>(Ztq, Ztv.transpose());
-    block(P, 1, 1) = block(Qxx, 1, 1);
     block(P, 1, 1).noalias() -= product<NV>(Ztv, Ztv.transpose());
     block(P, 1, 0) = block(P, 0, 1).transpose();
   }
-  p = qx;
   p.noalias() -= product<NV>(Zt, z);
   k.noalias() = -(Linv.transpose() * z);
   return true;
@@ -151,12 +139,7 @@ void forwardStepImpl(int nv, double dt, const RiccatiFactor& f, const LQStage& s
   xn.template segment<NP>(np, np) = xv + dt * wi + b.template segment<NP>(np, np);
 }
 
-/// The n-segments of a padded 2np-vector as a plain 2n-vector, and back.
-void unpad(const Eigen::VectorXd& padded, int n, int np, Eigen::VectorXd& out) {
-  out.head(n) = padded.head(n);
-  out.tail(n) = padded.segment(np, n);
-}
-
+/// A plain 2n-vector (two n-segments) in the padded layout.
 void pad(const Eigen::VectorXd& in, int n, int np, Eigen::VectorXd& padded) {
   padded.setZero();
   padded.head(n) = in.head(n);
@@ -186,15 +169,17 @@ RiccatiFactor::RiccatiFactor(int n) {
   p = Eigen::VectorXd::Zero(2 * np);
   K = Eigen::MatrixXd::Zero(n, 2 * n);
   k = Eigen::VectorXd::Zero(np);
-  Qxx = Eigen::MatrixXd::Zero(2 * np, 2 * np);
-  Qxw = Eigen::MatrixXd::Zero(2 * np, np);
-  qx = Eigen::VectorXd::Zero(2 * np);
-  qw = Eigen::VectorXd::Zero(np);
-  c = Eigen::VectorXd::Zero(2 * np);
-  Qww = Eigen::MatrixXd::Zero(np, np);
   Linv = Eigen::MatrixXd::Zero(np, np);
   Zt = Eigen::MatrixXd::Zero(2 * np, np);
   z = Eigen::VectorXd::Zero(np);
+}
+
+RiccatiWorkspace::RiccatiWorkspace(int n) {
+  const int np = riccatiBlockStride(n);
+  Qxw = Eigen::MatrixXd::Zero(2 * np, np);
+  Qww = Eigen::MatrixXd::Zero(np, np);
+  qw = Eigen::VectorXd::Zero(np);
+  c = Eigen::VectorXd::Zero(2 * np);
 }
 
 RiccatiRecursion::RiccatiRecursion(int n, int num_stages, double dt)
@@ -204,6 +189,7 @@ RiccatiRecursion::RiccatiRecursion(int n, int num_stages, double dt)
       stages_(num_stages, LQStage(n)),
       factors_(num_stages + 1, RiccatiFactor(n)),
       terminal_(n),
+      work_(n),
       x_cur_(Eigen::VectorXd::Zero(2 * np_)),
       x_next_(Eigen::VectorXd::Zero(2 * np_)),
       Zx_(Eigen::VectorXd::Zero(np_)),
@@ -227,30 +213,36 @@ int RiccatiRecursion::backward() {
   return -1;
 }
 
-void RiccatiRecursion::backwardStep(const LQStage& s, const RiccatiFactor& next, RiccatiFactor& f) const {
+void RiccatiRecursion::backwardStep(const LQStage& s, const RiccatiFactor& next, RiccatiFactor& f) {
   f.Qww_positive_definite = internal::dispatchNv(
-      n_, [&](auto nv) { return backwardStepImpl<decltype(nv)::value>(n_, dt_, s, next, f); });
+      n_, [&](auto nv) { return backwardStepImpl<decltype(nv)::value>(n_, dt_, s, next, f, work_); });
 }
 
-void RiccatiRecursion::forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x,
-                               std::vector<Eigen::VectorXd>& w, std::vector<Eigen::VectorXd>& costate) {
+void RiccatiRecursion::forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x_q,
+                               std::vector<Eigen::VectorXd>& x_v, std::vector<Eigen::VectorXd>& w,
+                               std::vector<Eigen::VectorXd>& costate_q, std::vector<Eigen::VectorXd>& costate_v) {
   const int N = numStages();
   pad(x0, n_, np_, x_cur_);
   x_next_.setZero();
-  x[0] = x0;
+  // The state and costate of stage i, unpadded.
+  auto store = [&](int i, const Eigen::VectorXd& x, const Eigen::VectorXd& costate) {
+    x_q[i] = x.head(n_);
+    x_v[i] = x.segment(np_, n_);
+    costate_q[i] = costate.head(n_);
+    costate_v[i] = costate.segment(np_, n_);
+  };
   internal::dispatchNv(n_, [&](auto nv) {
     for (int i = 0; i < N; ++i) {
-      forwardStepImpl<decltype(nv)::value>(n_, dt_, factors_[i], stages_[i], x_cur_, Zx_, w_cur_,
-                                           costate_cur_, x_next_);
+      forwardStepImpl<decltype(nv)::value>(n_, dt_, factors_[i], stages_[i], x_cur_, Zx_, w_cur_, costate_cur_,
+                                           x_next_);
       w[i] = w_cur_.head(n_);
-      unpad(costate_cur_, n_, np_, costate[i]);
-      unpad(x_next_, n_, np_, x[i + 1]);
+      store(i, x_cur_, costate_cur_);
       x_cur_.swap(x_next_);
     }
   });
   costate_cur_ = factors_[N].p;
   costate_cur_.noalias() += factors_[N].P * x_cur_;
-  unpad(costate_cur_, n_, np_, costate[N]);
+  store(N, x_cur_, costate_cur_);
 }
 
 }  // namespace kido

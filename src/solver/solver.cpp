@@ -78,9 +78,6 @@ Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
   trial_ = solution_;
   direction_ = Direction(n, N);
   initial_residual_ = Vector::Zero(2 * n);
-  x_.assign(N + 1, Vector::Zero(2 * n));
-  w_.assign(N, Vector::Zero(n));
-  costate_.assign(N + 1, Vector::Zero(2 * n));
   scratch_ = Vector::Zero(n);
   reason_.reserve(160);  // every reason fits: setting it never allocates
   barrier_ = options_.barrier_init;
@@ -215,14 +212,8 @@ bool Solver::computeDirection() {
   }
   const int n = problem_->robot().nv(), N = problem_->numStages();
   // (17): Δq_0 = δ(q̄, q_0), Δv_0 = v̄ - v_0 (δ_{q_0} = -I).
-  riccati_.forward(initial_residual_, x_, w_, costate_);
-  for (int i = 0; i <= N; ++i) {
-    direction_.dq[i] = x_[i].head(n);
-    direction_.dv[i] = x_[i].tail(n);
-    direction_.lambda[i] = costate_[i].head(n);
-    direction_.gamma[i] = costate_[i].tail(n);
-    if (i < N) direction_.da[i] = w_[i];
-  }
+  riccati_.forward(initial_residual_, direction_.dq, direction_.dv, direction_.da, direction_.lambda,
+                   direction_.gamma);
   // Lines 7–9 are parallel in the paper, but at small nv a stage's expansion (~0.3 us at nv = 7) costs
   // less than an OpenMP fork/join and the cache traffic of handing stages to another core (measured:
   // 2 threads made computeDirection 50% slower at nv = 7, N = 50). Parallel only for large robots.

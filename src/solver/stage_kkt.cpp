@@ -55,10 +55,8 @@ double evaluateCosts(const std::vector<CostPtr>& terms, const Robot& robot, cons
   if (data.needs_kinematics) robot.computeKinematicsAndJacobians(data.robot, x.q);
   resetCostDerivatives(robot.nv(), num_variables, data);
   double cost = 0;
-  for (std::size_t k = 0; k < terms.size(); ++k) {
-    cost += terms[k]->calc(*data.costs[k], robot, data.robot, x);
-    terms[k]->calcDiff(*data.costs[k], robot, data.robot, x, scale, data.g, data.H);
-  }
+  for (std::size_t k = 0; k < terms.size(); ++k)
+    cost += terms[k]->calcAndDiff(*data.costs[k], robot, data.robot, x, scale, data.g, data.H);
   return scale * cost;
 }
 
@@ -122,7 +120,8 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
   // Condensing (21)–(22). Each cost depends on one variable and ID does not depend on u, so L_zu = 0 for
   // z in (q, v, a): only ID_ỹ^T L_uu ID_ỹ and ID_ỹ^T (L_u + L_uu (ID - u)) remain. Solving for the new
   // multipliers (not increments) drops the multiplier terms: β cancels between L_z and ID_z^T L_u, and
-  // λ, γ are unknowns.
+  // λ, γ are unknowns. The condensed Hessian is symmetric: only its upper blocks (r <= c) are formed, the
+  // Riccati step reads no other.
   if (isNonNegativeDiagonal(Huu, n)) {
     // L_uu = W diagonal: ID_ỹ^T W ID_ỹ = T T^T with T = ID_ỹ^T W^{1/2} (3n x n), stored padded (3np x n,
     // zero rows in the padding) so that T T^T is a product of whole-packet columns into the padded Q.
@@ -132,12 +131,17 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
     for (int r = 0; r < 3; ++r)
       T.template middleRows<NV>(r * np, n).noalias() = cols(D, r).transpose() * sqrt_w.asDiagonal();
     if constexpr (NV == Eigen::Dynamic) {
-      // Large robots: a symmetric rank-n update (half the flops of the full product), mirrored.
+      // Large robots: a symmetric rank-n update (half the flops of the full product), mirrored (the
+      // Riccati step reads whole diagonal blocks).
       Q.setZero();
       Q.template selfadjointView<Eigen::Lower>().rankUpdate(T);
       Q.template triangularView<Eigen::StrictlyUpper>() = Q.transpose();
     } else {
-      Q.noalias() = T.lazyProduct(T.transpose());
+      // The upper blocks only (the Riccati step reads no other), each a product of whole-packet columns.
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r <= c; ++r)
+          Q.template block<NP, NP>(r * np, c * np).noalias() =
+              T.template middleRows<NP>(r * np).lazyProduct(T.template middleRows<NP>(c * np).transpose());
     }
   } else {
     MapMatrix<NV, NZ> HuuD(data.Huu_dID.data(), n, 3 * n);
@@ -145,12 +149,10 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r <= c; ++r)
         qblock(Q, r, c).noalias() = product<NV>(cols(D, r).transpose(), cols(HuuD, c));
-    for (int c = 0; c < 3; ++c)
-      for (int r = c + 1; r < 3; ++r) qblock(Q, r, c) = qblock(Q, c, r).transpose();
   }
   for (int c = 0; c < 3; ++c) {
     if (data.hessian_coupled) {
-      for (int r = 0; r < 3; ++r) qblock(Q, r, c) += hblock(Hyy, r, c);
+      for (int r = 0; r <= c; ++r) qblock(Q, r, c) += hblock(Hyy, r, c);
     } else {  // the cost Hessian is block diagonal (each cost depends on one variable)
       qblock(Q, c, c) += hblock(Hyy, c, c);
     }
@@ -171,7 +173,7 @@ void stationarityAndCondensingImpl(int nv, double dt, const Solution& s, int i, 
     const ConstMapBlock<NZ, NV> Hyu(data.H.data() + 3 * n * ld, 3 * n, n, Eigen::OuterStride<>(ld));
     for (int r = 0; r < 3; ++r) {
       const auto Hru = Hyu.template middleRows<NV>(r * n, n);
-      for (int c = 0; c < 3; ++c) {
+      for (int c = r; c < 3; ++c) {
         qblock(Q, r, c).noalias() += Hru * cols(D, c);
         qblock(Q, r, c).noalias() +=
             cols(D, r).transpose() * Hyu.template middleRows<NV>(c * n, n).transpose();

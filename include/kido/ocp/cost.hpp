@@ -43,6 +43,11 @@ class CostTerm {
   void calcDiff(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x, double scale,
                 VectorRef gradient, MatrixRef hessian) const;
 
+  /// calc and calcDiff in one call, as the solver's stage loop uses them: returns the value (unscaled) and
+  /// adds the scaled derivatives to the stage's gradient and Hessian.
+  double calcAndDiff(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x,
+                     double scale, Vector& gradient, Matrix& hessian) const;
+
   const std::string& name() const { return name_; }
   StageVariable variable() const { return variable_; }
   int residualSize() const { return static_cast<int>(weight_.size()); }

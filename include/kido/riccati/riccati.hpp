@@ -19,7 +19,8 @@ namespace kido {
 /// The block stride np of the padded layout for nv = n.
 int riccatiBlockStride(int n);
 
-/// One stage of the LQ subproblem: 0.5 z^T H z + h^T z with z = (x, w), and the dynamics offset b.
+/// One stage of the LQ subproblem: 0.5 z^T H z + h^T z with z = (x, w), and the dynamics offset b. H is
+/// symmetric and only its upper blocks (r <= c) are read.
 struct LQStage {
   explicit LQStage(int n);
   int n, np;          ///< dimension and block stride
@@ -52,13 +53,18 @@ struct RiccatiFactor {
   Eigen::VectorXd p;         ///< 2np value-function gradient
   Eigen::MatrixXd K;         ///< n x 2n feedback gain w = K x + k, not padded; formed for stage 0 only
   Eigen::VectorXd k;         ///< np
-  Eigen::MatrixXd Qxx, Qxw;  ///< 2np x 2np, 2np x np
-  Eigen::VectorXd qx, qw, c;
-  Eigen::MatrixXd Qww;  ///< Q_ww (identity in the padding), then its Cholesky factor L in the lower triangle
   bool Qww_positive_definite = false;
   Eigen::MatrixXd Linv;  ///< L^{-1}
   Eigen::MatrixXd Zt;    ///< Z^T = Q_xw L^{-T}, 2np x np (Z = L^{-1} Q_wx)
   Eigen::VectorXd z;     ///< L^{-1} q_w
+};
+
+/// What one backward step needs only while it runs (the step is serial: one workspace for all stages).
+struct RiccatiWorkspace {
+  explicit RiccatiWorkspace(int n);
+  Eigen::MatrixXd Qxw;  ///< 2np x np
+  Eigen::MatrixXd Qww;  ///< Q_ww (identity in the padding), then its Cholesky factor L in the lower triangle
+  Eigen::VectorXd qw, c;
 };
 
 class RiccatiRecursion {
@@ -75,20 +81,22 @@ class RiccatiRecursion {
 
   /// Backward pass. Returns the first stage whose Q_ww is not positive definite, or -1 on success.
   int backward();
-  /// Forward pass from x_0: fills x_i (i = 0..N), w_i (i < N) and the costates π_i = P_i x_i + p_i, which
-  /// are the new multipliers (λ_i, γ_i) of (3)/(4) for a Euclidean tangent space. x0 and the outputs are
-  /// plain (not padded) vectors of sizes 2n, n, 2n.
-  void forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x, std::vector<Eigen::VectorXd>& w,
-               std::vector<Eigen::VectorXd>& costate);
+  /// Forward pass from x_0 = (x_q, x_v) (size 2n): the states x_i = (x_q[i], x_v[i]) (i = 0..N), the controls
+  /// w_i (i < N) and the costates π_i = P_i x_i + p_i = (costate_q[i], costate_v[i]), which are the new
+  /// multipliers (λ_i, γ_i) of (3)/(4) for a Euclidean tangent space. The outputs are plain n-vectors.
+  void forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x_q, std::vector<Eigen::VectorXd>& x_v,
+               std::vector<Eigen::VectorXd>& w, std::vector<Eigen::VectorXd>& costate_q,
+               std::vector<Eigen::VectorXd>& costate_v);
   const RiccatiFactor& factor(int i) const { return factors_[i]; }
 
  private:
-  void backwardStep(const LQStage& stage, const RiccatiFactor& next, RiccatiFactor& out) const;
+  void backwardStep(const LQStage& stage, const RiccatiFactor& next, RiccatiFactor& out);
   int n_, np_;
   double dt_;
   std::vector<LQStage> stages_;
   std::vector<RiccatiFactor> factors_;  // N + 1, the last one holds the terminal value function
   LQTerminal terminal_;
+  RiccatiWorkspace work_;
   // Forward-pass scratch (padded): the current and next state, Z_i x_i, w_i, π_i.
   Eigen::VectorXd x_cur_, x_next_, Zx_, w_cur_, costate_cur_;
   Eigen::MatrixXd K_padded_;  // np x 2np, K_0 before it is unpadded

@@ -148,7 +148,6 @@ class Solver {
   std::vector<std::unique_ptr<StageKKTData>> stages_;  // N + 1, the last is the terminal stage
   RiccatiRecursion riccati_;
   Vector initial_residual_;
-  std::vector<Vector> x_, w_, costate_;
   Vector scratch_;
   bool exact_hessian_active_ = false;  // options_.exact_hessian, or switched on by slow contraction
   double barrier_ = 0, barrier_kkt_error_ = 0, barrier_cost_ = 0, max_violation_ = 0;
