@@ -62,6 +62,7 @@ Robot::Robot(const pinocchio::Model& model) {
     throw std::invalid_argument("kido.Robot: inconsistent pinocchio model (sizes of its members disagree)");
   model_ = std::make_shared<const pinocchio::Model>(model);
   euclidean_tangent_ = differenceHasIdentityJacobians(*model_);
+  vector_space_ = euclidean_tangent_ && model_->nq == model_->nv;
 }
 
 Robot Robot::fromUrdfFile(const std::string& path, const std::vector<std::string>& locked_joints,

@@ -9,7 +9,11 @@
 namespace kido {
 
 void Robot::subtract(const ConstVectorRef& q1, const ConstVectorRef& q0, VectorRef out) const {
-  pinocchio::difference(*model_, q0, q1, out);
+  // R^n (revolute and prismatic joints): skips pinocchio's per-joint dispatch, called for every stage.
+  if (vector_space_)
+    out.noalias() = q1 - q0;
+  else
+    pinocchio::difference(*model_, q0, q1, out);
 }
 
 void Robot::subtractJacobians(const ConstVectorRef& q1, const ConstVectorRef& q0, MatrixRef d_dq1,
@@ -22,7 +26,10 @@ void Robot::subtractJacobians(const ConstVectorRef& q1, const ConstVectorRef& q0
 }
 
 void Robot::integrate(const ConstVectorRef& q, const ConstVectorRef& dv, VectorRef out) const {
-  pinocchio::integrate(*model_, q, dv, out);
+  if (vector_space_)
+    out.noalias() = q + dv;
+  else
+    pinocchio::integrate(*model_, q, dv, out);
 }
 
 void Robot::integrateJacobians(const ConstVectorRef& q, const ConstVectorRef& dv, MatrixRef d_dq,

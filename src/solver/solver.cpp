@@ -10,18 +10,25 @@
 
 #include "kido/solver/iteration_log.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#else
+inline int omp_get_thread_num() { return 0; }
+#endif
+
 namespace kido {
 
 namespace {
-// f(0), ..., f(count - 1), on `threads` OpenMP threads. One thread runs a plain loop: an OpenMP region
+// f(i, thread) for i = 0, ..., count - 1, on `threads` OpenMP threads; thread in [0, threads) is the
+// OpenMP thread number (it picks the thread's workspace). One thread runs a plain loop: an OpenMP region
 // with a false if() clause still builds a team, and libgomp heap-allocates it on every such region.
 template <class F>
 void forEachStage(int count, int threads, F&& f) {
   if (threads > 1) {
 #pragma omp parallel for num_threads(threads) schedule(static)
-    for (int i = 0; i < count; ++i) f(i);
+    for (int i = 0; i < count; ++i) f(i, omp_get_thread_num());
   } else {
-    for (int i = 0; i < count; ++i) f(i);
+    for (int i = 0; i < count; ++i) f(i, 0);
   }
 }
 }  // namespace
@@ -79,6 +86,7 @@ Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
   direction_ = Direction(n, N);
   initial_residual_ = Vector::Zero(2 * n);
   scratch_ = Vector::Zero(n);
+  for (int t = 0; t < options_.threads; ++t) robot_data_.push_back(robot.createData());
   reason_.reserve(160);  // every reason fits: setting it never allocates
   barrier_ = options_.barrier_init;
   rebuildIfProblemChanged();
@@ -159,11 +167,15 @@ void Solver::setInitialGuess(const Solution& guess) {
 
 void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
   const int N = problem_->numStages();
-  forEachStage(N + 1, options_.threads, [&](int i) {
+  // One pinocchio workspace per thread (allocated here only if the thread count grew since).
+  while (static_cast<int>(robot_data_.size()) < options_.threads)
+    robot_data_.push_back(problem_->robot().createData());
+  forEachStage(N + 1, options_.threads, [&](int i, int thread) {
+    RobotData& robot_data = robot_data_[thread];
     if (i < N)
-      evaluateStage(*problem_, i, s, *stages_[i], riccati_.stage(i), exact_hessian, barrier_);
+      evaluateStage(*problem_, i, s, robot_data, *stages_[i], riccati_.stage(i), exact_hessian, barrier_);
     else
-      evaluateTerminal(*problem_, s, *stages_[N], riccati_.terminal(), barrier_);
+      evaluateTerminal(*problem_, s, robot_data, *stages_[N], riccati_.terminal(), barrier_);
   });
   initialStateResidual(*problem_, s, initial_residual_);
   // Serial reduction in a fixed order, so any thread count gives the same numbers.
@@ -219,7 +231,7 @@ bool Solver::computeDirection() {
   // 2 threads made computeDirection 50% slower at nv = 7, N = 50). Parallel only for large robots.
   constexpr int kParallelExpansionMinNv = 20;
   forEachStage(N, n >= kParallelExpansionMinNv ? options_.threads : 1,
-               [&](int i) { expandStage(*problem_, i, solution_, *stages_[i], direction_); });
+               [&](int i, int) { expandStage(*problem_, i, solution_, *stages_[i], direction_); });
   expandTerminal(*problem_, solution_, *stages_[N], direction_);
   fractionToBoundary();
   return true;

@@ -10,7 +10,7 @@ const Vector kEmpty;  // a and u of the terminal stage
 
 StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_terms,
                            const std::vector<ConstraintPtr>& constraints, bool terminal)
-    : robot(robot.createData()), ineq(constraints, terminal ? 2 * robot.nv() : 4 * robot.nv()) {
+    : ineq(constraints, terminal ? 2 * robot.nv() : 4 * robot.nv()) {
   const int n = robot.nv();
   const int ny = terminal ? 2 * n : 4 * n;
   for (const auto& c : cost_terms) {
@@ -50,13 +50,13 @@ void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
   for (int k = 0; k < num_variables; ++k) data.H.block(k * n, k * n, n, n).setZero();
 }
 
-double evaluateCosts(const std::vector<CostPtr>& terms, const Robot& robot, const StagePoint& x, double scale,
-                     int num_variables, StageKKTData& data) {
-  if (data.needs_kinematics) robot.computeKinematicsAndJacobians(data.robot, x.q);
+double evaluateCosts(const std::vector<CostPtr>& terms, const Robot& robot, RobotData& robot_data,
+                     const StagePoint& x, double scale, int num_variables, StageKKTData& data) {
+  if (data.needs_kinematics) robot.computeKinematicsAndJacobians(robot_data, x.q);
   resetCostDerivatives(robot.nv(), num_variables, data);
   double cost = 0;
   for (std::size_t k = 0; k < terms.size(); ++k)
-    cost += terms[k]->calcAndDiff(*data.costs[k], robot, data.robot, x, scale, data.g, data.H);
+    cost += terms[k]->calcAndDiff(*data.costs[k], robot, robot_data, x, scale, data.g, data.H);
   return scale * cost;
 }
 
@@ -224,21 +224,21 @@ void stationarityAndCondensing(int n, double dt, const Solution& s, int i, Stage
 
 }  // namespace
 
-void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
-                   bool exact_hessian, double barrier) {
+void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& robot_data,
+                   StageKKTData& data, LQStage& lq, bool exact_hessian, double barrier) {
   const Robot& robot = problem.robot();
   const int n = robot.nv();
   const double dt = problem.timeStep();
   const Vector &q = s.q[i], &v = s.v[i], &a = s.a[i], &u = s.u[i];
 
-  robot.rneaDerivatives(data.robot, q, v, a, data.dID);
-  data.id_residual = data.robot.pin.tau - u;
+  robot.rneaDerivatives(robot_data, q, v, a, data.dID);
+  data.id_residual = robot_data.pin.tau - u;
 
   const StagePoint y{q, v, a, u};
-  data.cost = evaluateCosts(problem.runningCosts(i), robot, y, dt, 4, data);
+  data.cost = evaluateCosts(problem.runningCosts(i), robot, robot_data, y, dt, 4, data);
   if (exact_hessian) {
     data.beta_dt = dt * s.beta[i];
-    robot.addInverseDynamicsHessian(data.robot, q, v, a, data.beta_dt, data.H.topLeftCorner(3 * n, 3 * n));
+    robot.addInverseDynamicsHessian(robot_data, q, v, a, data.beta_dt, data.H.topLeftCorner(3 * n, 3 * n));
     data.hessian_coupled = true;
   }
   evaluateInequalities(problem.runningConstraints(i), robot, y, s.s[i], s.nu[i], barrier, dt, data.ineq,
@@ -261,13 +261,13 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTDat
   data.constraint_l1 = data.state_residual.lpNorm<1>() + dt * data.id_residual.lpNorm<1>();
 }
 
-void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, LQTerminal& terminal,
-                      double barrier) {
+void evaluateTerminal(const Problem& problem, const Solution& s, RobotData& robot_data, StageKKTData& data,
+                      LQTerminal& terminal, double barrier) {
   const Robot& robot = problem.robot();
   const int n = robot.nv();
   const int N = problem.numStages();
   const StagePoint y{s.q[N], s.v[N], kEmpty, kEmpty};
-  data.cost = evaluateCosts(problem.terminalCosts(), robot, y, 1.0, 2, data);
+  data.cost = evaluateCosts(problem.terminalCosts(), robot, robot_data, y, 1.0, 2, data);
   evaluateInequalities(problem.terminalConstraints(), robot, y, s.s[N], s.nu[N], barrier, 1.0, data.ineq,
                        data.H);
   // (8) with δ_{q_N}(q_{N-1}, q_N) = -I.

@@ -329,8 +329,9 @@ TEST(StateEquation, LinearisationIsTheRiccatiDynamics) {
         SCOPED_TRACE(label + ", seed " + std::to_string(seed) + ", stage " + std::to_string(i));
         kido::StageKKTData data(robot, problem->runningCosts(i), problem->runningConstraints(i), false);
         kido::LQStage lq(n);
+        kido::RobotData robot_data = robot.createData();
         auto residual = [&](const kido::Solution& s) -> Vector {
-          kido::evaluateStage(*problem, i, s, data, lq);
+          kido::evaluateStage(*problem, i, s, robot_data, data, lq);
           EXPECT_EQ(lq.offsetSegment(0), data.state_residual.head(robot.nv()));
           EXPECT_EQ(lq.offsetSegment(1), data.state_residual.tail(robot.nv()));
           return data.state_residual;

@@ -109,6 +109,7 @@ class Robot {
  private:
   std::shared_ptr<const pinocchio::Model> model_;
   bool euclidean_tangent_ = true;
+  bool vector_space_ = true;  // Euclidean tangent and nq == nv: q1 ⊖ q0 = q1 - q0, q ⊕ v = q + v
 };
 
 }  // namespace kido

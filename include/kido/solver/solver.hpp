@@ -25,12 +25,12 @@ const char* toString(BarrierUpdate update);
 struct SolverOptions {
   int max_iterations = 300;     ///< Gauss-Newton converges linearly: a few of the paper's trials need ~200
   double kkt_tolerance = 1e-8;  ///< stop when the l2 norm of the KKT residual is at most this
-  int threads = 1;          ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
-  bool verbose = false;     ///< print an iteration table to stdout
-  bool line_search = true;  ///< backtracking on an l1 merit function; false: full Newton steps
-  double armijo = 1e-4;     ///< sufficient-decrease constant of the line search
-  double backtracking = 0.5;  ///< step reduction factor
-  double min_step = 1e-8;     ///< the line search fails below this step size
+  int threads = 1;              ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
+  bool verbose = false;         ///< print an iteration table to stdout
+  bool line_search = true;      ///< backtracking on an l1 merit function; false: full Newton steps
+  double armijo = 1e-4;         ///< sufficient-decrease constant of the line search
+  double backtracking = 0.5;    ///< step reduction factor
+  double min_step = 1e-8;       ///< the line search fails below this step size
   /// false: the paper's Gauss-Newton Hessian (second derivatives of ID dropped). true: add β^T ∇²ID Δτ
   /// (pinocchio's second-order RNEA derivatives, ~6x the cost of the first-order ones) for fast local
   /// convergence where Gauss-Newton converges slowly; an iteration whose Riccati recursion then meets an
@@ -46,9 +46,9 @@ struct SolverOptions {
   // --- interior point (problems with inequality constraints) ------------------------------------
   double barrier_init = 0.1;  ///< ε at the start of solve() (and the fixed ε of BarrierUpdate::Fixed)
   BarrierUpdate barrier_update = BarrierUpdate::Monotone;
-  double barrier_kkt_factor = 10;  ///< κ_ε: ε decreases once the barrier problem's KKT error <= κ_ε ε
-  double barrier_decrease = 0.2;  ///< κ_μ of ε ← max(ε_min, min(κ_μ ε, ε^θ)), ε_min = kkt_tolerance / 10
-  double barrier_superlinear = 1.5;     ///< θ
+  double barrier_kkt_factor = 10;    ///< κ_ε: ε decreases once the barrier problem's KKT error <= κ_ε ε
+  double barrier_decrease = 0.2;     ///< κ_μ of ε ← max(ε_min, min(κ_μ ε, ε^θ)), ε_min = kkt_tolerance / 10
+  double barrier_superlinear = 1.5;  ///< θ
   double fraction_to_boundary = 0.995;  ///< τ: s and ν keep at least (1 - τ) of their value per step
   /// Throws std::invalid_argument on out-of-range values.
   void check() const;
@@ -146,6 +146,7 @@ class Solver {
   Solution solution_, trial_;
   Direction direction_;
   std::vector<std::unique_ptr<StageKKTData>> stages_;  // N + 1, the last is the terminal stage
+  std::vector<RobotData> robot_data_;                  // pinocchio's workspace, one per thread
   RiccatiRecursion riccati_;
   Vector initial_residual_;
   Vector scratch_;

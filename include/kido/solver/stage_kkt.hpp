@@ -13,12 +13,11 @@
 
 namespace kido {
 
-/// All workspace of one stage: robot data, cost data, derivatives, KKT residuals.
+/// All workspace of one stage: cost data, derivatives, KKT residuals (pinocchio's Data is per thread).
 struct StageKKTData {
   StageKKTData(const Robot& robot, const std::vector<CostPtr>& costs,
                const std::vector<ConstraintPtr>& constraints, bool terminal);
 
-  RobotData robot;
   std::vector<std::unique_ptr<CostData>> costs;
   bool needs_kinematics = false;
 
@@ -49,12 +48,14 @@ struct StageKKTData {
 /// With exact_hessian, the Lagrangian Hessian also gets the inverse-dynamics term β_i^T ∇²ID Δτ that the
 /// paper's Gauss-Newton approximation drops.
 /// barrier: the interior point's ε for the inequalities of the stage (if any).
-void evaluateStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
-                   bool exact_hessian = false, double barrier = 0);
+/// robot_data: pinocchio's workspace, used only during the call (the solver keeps one per thread, not one
+/// per stage: a single Data stays in cache, while one per stage would be streamed from memory).
+void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& robot_data,
+                   StageKKTData& data, LQStage& lq, bool exact_hessian = false, double barrier = 0);
 
 /// Terminal stage: φ, its derivatives and (8); the terminal cost H_N, h_N of the LQ subproblem.
-void evaluateTerminal(const Problem& problem, const Solution& s, StageKKTData& data, LQTerminal& terminal,
-                      double barrier = 0);
+void evaluateTerminal(const Problem& problem, const Solution& s, RobotData& robot_data, StageKKTData& data,
+                      LQTerminal& terminal, double barrier = 0);
 
 /// Recovers Δu_i from (19), the new β_i from (16), and Δs_i, Δν_i once Δq_i, Δv_i, Δa_i are known.
 void expandStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, Direction& d);
