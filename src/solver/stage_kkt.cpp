@@ -16,7 +16,9 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
   for (const auto& c : cost_terms) {
     costs.push_back(c->createData(robot));
     needs_kinematics = needs_kinematics || c->needsKinematics();
+    diagonal_hessian = diagonal_hessian && c->hasDiagonalHessian();
   }
+  diagonal_hessian = diagonal_hessian && ineq.m == 0;
   g = Vector::Zero(ny);
   H = Matrix::Zero(ny, ny);
   dID = Matrix::Zero(n, 3 * n);
@@ -38,8 +40,8 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
 namespace {
 
 /// Zeroes what the costs accumulate into. Each cost writes only its own variable's diagonal block of H, so
-/// only those are cleared (the full 4n x 4n Hessian is 16 blocks), unless the exact inverse-dynamics
-/// Hessian has filled the coupled (q, v, a) block since.
+/// only those are cleared (the full 4n x 4n Hessian is 16 blocks), or only the diagonal if nothing else is
+/// ever written, unless the exact inverse-dynamics Hessian has filled the coupled (q, v, a) block since.
 void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
   data.g.setZero();
   if (data.hessian_coupled) {
@@ -47,7 +49,10 @@ void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
     data.hessian_coupled = !data.ineq.block_diagonal;
     return;
   }
-  for (int k = 0; k < num_variables; ++k) data.H.block(k * n, k * n, n, n).setZero();
+  if (data.diagonal_hessian)  // the common case: quadratic costs of q, v, a, u and no inequalities
+    data.H.diagonal().setZero();
+  else
+    for (int k = 0; k < num_variables; ++k) data.H.block(k * n, k * n, n, n).setZero();
 }
 
 double evaluateCosts(const std::vector<CostPtr>& terms, const Robot& robot, RobotData& robot_data,

@@ -53,6 +53,8 @@ class CostTerm {
   int residualSize() const { return static_cast<int>(weight_.size()); }
   const Vector& weight() const { return weight_; }
   void setWeight(const Vector& weight);
+  /// True if calcDiff adds only to the diagonal of the Hessian (identity residual Jacobian: W itself).
+  bool hasDiagonalHessian() const { return hasIdentityJacobian(); }
   /// Frame costs need joint placements and Jacobians computed before calc/calcDiff.
   virtual bool needsKinematics() const { return false; }
 

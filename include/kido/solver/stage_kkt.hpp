@@ -20,6 +20,7 @@ struct StageKKTData {
 
   std::vector<std::unique_ptr<CostData>> costs;
   bool needs_kinematics = false;
+  bool diagonal_hessian = true;  ///< only the diagonal of H is ever written (diagonal costs, no inequalities)
 
   double cost = 0;               ///< l(y_i) Δτ, or φ(q_N, v_N) on the terminal stage
   Vector g;                      ///< cost gradient over (q, v, a, u) (terminal: (q, v)), Δτ-scaled
