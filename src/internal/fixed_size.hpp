@@ -12,11 +12,20 @@ namespace kido::internal {
 
 constexpr int times(int k, int nv) { return nv == Eigen::Dynamic ? Eigen::Dynamic : k * nv; }
 
-/// The block stride of the padded stage layout for a compile-time nv: nv rounded up to whole AVX packets
-/// (4 doubles), so every column of an n x n block is whole packets (7 -> 8, 14 -> 16). With 7 rows Eigen
-/// can only use 2-wide packets plus a scalar remainder; with 8 it uses 4-wide ones. Run-time sizes are
-/// not padded: their products go through Eigen's blocked kernels, which handle any size.
-constexpr int padded(int nv) { return nv == Eigen::Dynamic ? Eigen::Dynamic : (nv + 3) / 4 * 4; }
+/// Doubles per SIMD register in this build: 4 with AVX (KIDO_SIMD=auto/avx2), 2 with SSE2.
+#ifdef __AVX__
+constexpr int kPacketDoubles = 4;
+#else
+constexpr int kPacketDoubles = 2;
+#endif
+
+/// The block stride of the padded stage layout for a compile-time nv: nv rounded up to whole packets, so
+/// every column of an n x n block is whole packets (AVX: 7 -> 8, 14 -> 16; SSE2: 7 -> 8, 14 stays). With
+/// 7 rows Eigen can only use 2-wide packets plus a scalar remainder; with 8 it uses 4-wide ones. Run-time
+/// sizes are not padded: their products go through Eigen's blocked kernels, which handle any size.
+constexpr int padded(int nv) {
+  return nv == Eigen::Dynamic ? Eigen::Dynamic : (nv + kPacketDoubles - 1) / kPacketDoubles * kPacketDoubles;
+}
 
 template <int R, int C>
 using MapMatrix = Eigen::Map<Eigen::Matrix<double, R, C>>;

@@ -8,8 +8,9 @@
 //
 // Padded layout: every matrix and vector here is made of n x n blocks (n-segments) placed at multiples of a
 // stride np >= n, with zeros in between. np is n rounded up to whole SIMD packets for the sizes kido
-// compiles kernels for (7 -> 8, 14 -> 16), n otherwise: then each block column is whole packets and the
-// products vectorise fully. The accessors below give the n x n blocks; the padding must stay zero.
+// compiles kernels for (AVX: 7 -> 8, 14 -> 16; SSE2: 7 -> 8), n otherwise: then each block column is whole
+// packets and the products vectorise fully. The accessors below give the n x n blocks; the padding must stay
+// zero.
 
 #include <Eigen/Core>
 #include <vector>
@@ -49,10 +50,10 @@ struct LQTerminal {
 /// Workspace and result of one backward step (padded layout, except K).
 struct RiccatiFactor {
   explicit RiccatiFactor(int n);
-  Eigen::MatrixXd P;         ///< 2np x 2np value-function Hessian
-  Eigen::VectorXd p;         ///< 2np value-function gradient
-  Eigen::MatrixXd K;         ///< n x 2n feedback gain w = K x + k, not padded; formed for stage 0 only
-  Eigen::VectorXd k;         ///< np
+  Eigen::MatrixXd P;  ///< 2np x 2np value-function Hessian
+  Eigen::VectorXd p;  ///< 2np value-function gradient
+  Eigen::MatrixXd K;  ///< n x 2n feedback gain w = K x + k, not padded; formed for stage 0 only
+  Eigen::VectorXd k;  ///< np
   bool Qww_positive_definite = false;
   Eigen::MatrixXd Linv;  ///< L^{-1}
   Eigen::MatrixXd Zt;    ///< Z^T = Q_xw L^{-T}, 2np x np (Z = L^{-1} Q_wx)
@@ -84,9 +85,9 @@ class RiccatiRecursion {
   /// Forward pass from x_0 = (x_q, x_v) (size 2n): the states x_i = (x_q[i], x_v[i]) (i = 0..N), the controls
   /// w_i (i < N) and the costates π_i = P_i x_i + p_i = (costate_q[i], costate_v[i]), which are the new
   /// multipliers (λ_i, γ_i) of (3)/(4) for a Euclidean tangent space. The outputs are plain n-vectors.
-  void forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x_q, std::vector<Eigen::VectorXd>& x_v,
-               std::vector<Eigen::VectorXd>& w, std::vector<Eigen::VectorXd>& costate_q,
-               std::vector<Eigen::VectorXd>& costate_v);
+  void forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x_q,
+               std::vector<Eigen::VectorXd>& x_v, std::vector<Eigen::VectorXd>& w,
+               std::vector<Eigen::VectorXd>& costate_q, std::vector<Eigen::VectorXd>& costate_v);
   const RiccatiFactor& factor(int i) const { return factors_[i]; }
 
  private:
