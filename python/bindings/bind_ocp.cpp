@@ -97,8 +97,7 @@ void bindConstraints(nb::module_& m) {
       "C y <= d: C of shape (m, 4 nv) over (q, v, a, u), or (m, 2 nv) over (q, v) (also terminal).")
       .def(nb::init<const Robot&, const Matrix&, const Vector&>(), "robot"_a, "C"_a, "d"_a)
       .def_prop_ro("C", &AffineInequality::C)
-      .def_prop_rw(
-          "d", [](const AffineInequality& c) { return c.d(); }, &AffineInequality::setBound);
+      .def_prop_rw("d", [](const AffineInequality& c) { return c.d(); }, &AffineInequality::setBound);
 }
 
 }  // namespace

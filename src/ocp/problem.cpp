@@ -67,7 +67,8 @@ void Problem::clearCosts() {
 void Problem::checkConstraint(const ConstraintPtr& constraint) const {
   if (!constraint) throw std::invalid_argument("kido.Problem: constraint is null");
   if (constraint->nv() != robot_->nv())
-    throw std::invalid_argument("kido.Problem: " + constraint->name() + " was built for a robot of another size");
+    throw std::invalid_argument("kido.Problem: " + constraint->name() +
+                                " was built for a robot of another size");
 }
 
 void Problem::addRunningConstraint(ConstraintPtr constraint) {

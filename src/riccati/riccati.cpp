@@ -220,7 +220,8 @@ void RiccatiRecursion::backwardStep(const LQStage& s, const RiccatiFactor& next,
 
 void RiccatiRecursion::forward(const Eigen::VectorXd& x0, std::vector<Eigen::VectorXd>& x_q,
                                std::vector<Eigen::VectorXd>& x_v, std::vector<Eigen::VectorXd>& w,
-                               std::vector<Eigen::VectorXd>& costate_q, std::vector<Eigen::VectorXd>& costate_v) {
+                               std::vector<Eigen::VectorXd>& costate_q,
+                               std::vector<Eigen::VectorXd>& costate_v) {
   const int N = numStages();
   pad(x0, n_, np_, x_cur_);
   x_next_.setZero();
@@ -233,8 +234,8 @@ void RiccatiRecursion::forward(const Eigen::VectorXd& x0, std::vector<Eigen::Vec
   };
   internal::dispatchNv(n_, [&](auto nv) {
     for (int i = 0; i < N; ++i) {
-      forwardStepImpl<decltype(nv)::value>(n_, dt_, factors_[i], stages_[i], x_cur_, Zx_, w_cur_, costate_cur_,
-                                           x_next_);
+      forwardStepImpl<decltype(nv)::value>(n_, dt_, factors_[i], stages_[i], x_cur_, Zx_, w_cur_,
+                                           costate_cur_, x_next_);
       w[i] = w_cur_.head(n_);
       store(i, x_cur_, costate_cur_);
       x_cur_.swap(x_next_);
