@@ -4,16 +4,9 @@
 #include <cstdio>
 #include <vector>
 
+#include "bench_common.hpp"
+
 namespace bench {
-
-namespace {
-
-double median(std::vector<double> x) {
-  std::sort(x.begin(), x.end());
-  return x.empty() ? 0.0 : x[x.size() / 2];
-}
-
-}  // namespace
 
 void runPhases(const Case& c, const std::vector<InitialState>& states, int N, const std::vector<int>& threads,
                int repeats, const SweepSettings& settings) {
@@ -39,7 +32,7 @@ void runPhases(const Case& c, const std::vector<InitialState>& states, int N, co
     std::printf(
         "phases %s N=%d threads=%d: evaluate (lines 1-3) %.4f ms, Riccati + expansion (4-9) %.4f ms "
         "(medians of %d)\n",
-        c.name.c_str(), N, t, median(evaluate_ms), median(direction_ms), repeats);
+        c.name.c_str(), N, t, summarize(evaluate_ms).median, summarize(direction_ms).median, repeats);
   }
 }
 

@@ -24,10 +24,7 @@ void ConfigurationCost::setReference(const Vector& reference) {
 }
 
 void ConfigurationCost::residual(CostData& data, const Robot& robot, RobotData&, const StagePoint& x) const {
-  if (identity_jacobian_ && nq_ == robot.nv())
-    data.r.noalias() = x.q - reference_;  // R^n: skips pinocchio's per-joint Lie-group dispatch
-  else
-    robot.subtract(x.q, reference_, data.r);
+  robot.subtract(x.q, reference_, data.r);  // R^n: a plain difference (Robot's vector-space fast path)
 }
 
 std::unique_ptr<CostData> ConfigurationCost::createData(const Robot& robot) const {

@@ -223,8 +223,7 @@ void RiccatiRecursion::forward(const Eigen::VectorXd& x0, std::vector<Eigen::Vec
                                std::vector<Eigen::VectorXd>& costate_q,
                                std::vector<Eigen::VectorXd>& costate_v) {
   const int N = numStages();
-  pad(x0, n_, np_, x_cur_);
-  x_next_.setZero();
+  pad(x0, n_, np_, x_cur_);  // every step then writes all of x_next_, padding included
   // The state and costate of stage i, unpadded.
   auto store = [&](int i, const Eigen::VectorXd& x, const Eigen::VectorXd& costate) {
     x_q[i] = x.head(n_);

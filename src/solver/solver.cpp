@@ -86,11 +86,16 @@ Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
   direction_ = Direction(n, N);
   initial_residual_ = Vector::Zero(2 * n);
   scratch_ = Vector::Zero(n);
-  for (int t = 0; t < options_.threads; ++t) robot_data_.push_back(robot.createData());
+  reserveRobotData();
   reason_.reserve(160);  // every reason fits: setting it never allocates
   barrier_ = options_.barrier_init;
   rebuildIfProblemChanged();
   initializeFromInitialState();
+}
+
+void Solver::reserveRobotData() {
+  while (static_cast<int>(robot_data_.size()) < options_.threads)
+    robot_data_.push_back(problem_->robot().createData());
 }
 
 void Solver::rebuildIfProblemChanged() {
@@ -167,9 +172,7 @@ void Solver::setInitialGuess(const Solution& guess) {
 
 void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
   const int N = problem_->numStages();
-  // One pinocchio workspace per thread (allocated here only if the thread count grew since).
-  while (static_cast<int>(robot_data_.size()) < options_.threads)
-    robot_data_.push_back(problem_->robot().createData());
+  reserveRobotData();  // allocates only if options().threads grew since the last evaluation
   forEachStage(N + 1, options_.threads, [&](int i, int thread) {
     RobotData& robot_data = robot_data_[thread];
     if (i < N)

@@ -28,13 +28,8 @@ struct LQStage {
   Eigen::MatrixXd H;  ///< 3np x 3np, blocks over (Δq, Δv, Δa)
   Eigen::VectorXd h;  ///< 3np
   Eigen::VectorXd b;  ///< 2np, residual of (4)
-  /// Block (r, c) of H, r and c in {0: Δq, 1: Δv, 2: Δa}; segment r of h; segment r in {0: q, 1: v} of b.
-  auto hessianBlock(int r, int c) { return H.block(r * np, c * np, n, n); }
-  auto hessianBlock(int r, int c) const { return H.block(r * np, c * np, n, n); }
-  auto gradientSegment(int r) { return h.segment(r * np, n); }
-  auto gradientSegment(int r) const { return h.segment(r * np, n); }
+  /// Segment r in {0: q, 1: v} of b. (The condensing writes H and h through fixed-size views.)
   auto offsetSegment(int r) { return b.segment(r * np, n); }
-  auto offsetSegment(int r) const { return b.segment(r * np, n); }
 };
 
 /// The terminal cost 0.5 x^T H x + h^T x of the LQ subproblem, in the padded layout.
@@ -73,7 +68,6 @@ class RiccatiRecursion {
   RiccatiRecursion(int n, int num_stages, double dt);
 
   int dimension() const { return n_; }
-  int blockStride() const { return np_; }
   int numStages() const { return static_cast<int>(stages_.size()); }
   double timeStep() const { return dt_; }
   LQStage& stage(int i) { return stages_[i]; }

@@ -128,6 +128,7 @@ class Solver {
 
  private:
   void rebuildIfProblemChanged();
+  void reserveRobotData();  // one pinocchio Data per thread of options_.threads
   void evaluateAt(const Solution& s, bool exact_hessian);
   bool gaussNewtonDirection();  // fallback of the exact Hessian: re-linearise without β^T ∇²ID
   bool contractsSlowly(const std::vector<IterationStats>& history) const;
