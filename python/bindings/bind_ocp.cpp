@@ -10,6 +10,7 @@
 #include "kido/ocp/frame_costs.hpp"
 #include "kido/ocp/problem.hpp"
 #include "kido/ocp/state_costs.hpp"
+#include "conversions.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -17,29 +18,6 @@ using namespace nb::literals;
 namespace kido::python {
 
 namespace {
-
-/// A weight given as a scalar (same for every entry) or as a vector.
-Vector toWeight(nb::handle weight, int size) {
-  if (PyFloat_Check(weight.ptr()) || PyLong_Check(weight.ptr()))
-    return Vector::Constant(size, nb::cast<double>(weight));
-  Vector w;
-  if (!nb::try_cast(weight, w)) throw nb::type_error("weight must be a float or a 1-D array of floats");
-  return w;
-}
-
-/// A placement given as a pinocchio.SE3 or a 4x4 homogeneous matrix.
-pinocchio::SE3 toPlacement(nb::handle placement) {
-  nb::object obj = nb::borrow(placement);
-  if (nb::hasattr(obj, "homogeneous")) obj = obj.attr("homogeneous");
-  Eigen::Matrix4d M;
-  if (!nb::try_cast(obj, M)) throw nb::type_error("reference must be a pinocchio.SE3 or a 4x4 array");
-  if (!M.allFinite())
-    throw std::invalid_argument("FramePlacementCost reference: contains NaN or infinite entries");
-  const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0)
-    throw std::invalid_argument("FramePlacementCost reference: the 3x3 block is not a rotation matrix");
-  return pinocchio::SE3(R, M.topRightCorner<3, 1>());
-}
 
 Vector optionalVector(const std::optional<Vector>& v) { return v ? *v : Vector(); }
 
@@ -102,13 +80,16 @@ void bindConstraints(nb::module_& m) {
 
 }  // namespace
 
+void bindContacts(nb::module_& m, nb::class_<Problem>& problem);
+
 void bindOcp(nb::module_& m) {
   bindConstraints(m);
   nb::enum_<StageVariable>(m, "StageVariable", "The stage variable a cost term depends on.")
       .value("q", StageVariable::q)
       .value("v", StageVariable::v)
       .value("a", StageVariable::a)
-      .value("u", StageVariable::u);
+      .value("u", StageVariable::u)
+      .value("f", StageVariable::f);
 
   nb::class_<CostTerm>(m, "CostTerm", "Base of cost terms 0.5 r^T diag(weight) r on one stage variable.")
       .def_prop_ro("name", &CostTerm::name)
@@ -188,9 +169,10 @@ void bindOcp(nb::module_& m) {
           [](FramePlacementCost& c, nb::handle M) { c.setReference(toPlacement(M)); },
           "The target placement as a 4x4 homogeneous matrix (a pinocchio.SE3 is accepted when setting).");
 
-  nb::class_<Problem>(m, "Problem",
+  nb::class_<Problem> problem(m, "Problem",
                       "Optimal control problem: horizon T [s], N stages (Δτ = T/N), initial state (q0, v0),\n"
-                      "running costs l(y_i) Δτ and terminal costs φ(q_N, v_N).")
+                      "running costs l(y_i) Δτ and terminal costs φ(q_N, v_N).");
+  problem
       .def(
           "__init__",
           [](Problem* self, std::shared_ptr<Robot> robot, double T, int N) {
@@ -243,6 +225,7 @@ void bindOcp(nb::module_& m) {
           },
           "stage"_a)
       .def_prop_ro("num_terminal_costs", [](const Problem& p) { return p.terminalCosts().size(); });
+  bindContacts(m, problem);
 }
 
 }  // namespace kido::python

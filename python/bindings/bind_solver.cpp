@@ -42,6 +42,7 @@ struct PyResult {
   RowMatrix q, v, a, u, beta, lambda, gamma;
   Matrix K_a, K_u;
   std::vector<Vector> s, nu;
+  std::vector<Vector> f, mu;
 };
 
 PyResult makeResult(const Solver& solver, SolverResult r) {
@@ -57,7 +58,9 @@ PyResult makeResult(const Solver& solver, SolverResult r) {
                   solver.accelerationFeedbackGain(),
                   solver.torqueFeedbackGain(),
                   s.s,
-                  s.nu};
+                  s.nu,
+                  s.f,
+                  s.mu};
 }
 
 nb::dict historyDict(const SolverResult& r) {
@@ -172,6 +175,10 @@ void bindSolver(nb::module_& m) {
           "Largest violation of an inequality g(y) <= 0 at the result (0 when all hold).")
       .def_ro("s", &PyResult::s, "Slacks of the inequalities per stage (N+1 arrays).")
       .def_ro("nu", &PyResult::nu, "Duals of the inequalities per stage (N+1 arrays).")
+      .def_ro("f", &PyResult::f,
+              "Contact forces per running stage (N arrays): the active contacts' blocks in declaration order\n"
+              "(point: force in world axes; surface: force and torque in the contact frame).")
+      .def_ro("mu", &PyResult::mu, "Multipliers of the equalities (5) per running stage (N arrays).")
       .def_prop_ro(
           "history", [](const PyResult& r) { return historyDict(r.result); },
           "Per-iteration statistics as a dict of arrays (iteration, cost, kkt_error, primal_residual,\n"

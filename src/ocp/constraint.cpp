@@ -59,24 +59,62 @@ void BoxConstraint::checkBounds(const Vector& lower, const Vector& upper) const 
   }
 }
 
+namespace {
+/// A floating base's q = (base position, quaternion, joints) has nq = nv + 1: bounds on q of size nq are
+/// mapped to the tangent indices (joint j at q index j + 1); the base's 7 entries must be unbounded.
+bool floatingBaseQ(const Robot& robot, StageVariable variable) {
+  return variable == StageVariable::q && robot.hasFloatingBase() && robot.hasEuclideanJointTangent() &&
+         robot.nq() == robot.nv() + 1;
+}
+
+Vector toTangentIndices(const std::string& what, const Vector& bound, const Robot& robot) {
+  if (bound.size() != robot.nq()) {
+    std::ostringstream msg;
+    msg << what << ": bounds on q of a floating-base robot have size nq = " << robot.nq() << ", got "
+        << bound.size();
+    throw std::invalid_argument(msg.str());
+  }
+  if (std::isfinite(bound.head<7>().maxCoeff()) || std::isfinite(bound.head<7>().minCoeff()))
+    throw std::invalid_argument(what + ": the free-flyer's 7 entries of q must be unbounded (±inf); "
+                                "bound the base through a cost or an affine constraint on its placement");
+  Vector t(robot.nv());
+  t.head<6>() = bound.head<6>();  // ±inf
+  t.tail(robot.nv() - 6) = bound.tail(robot.nq() - 7);
+  return t;
+}
+}  // namespace
+
 BoxConstraint::BoxConstraint(std::string name, const Robot& robot, StageVariable variable,
                              const Vector& lower, const Vector& upper)
-    : Inequality(std::move(name), robot.nv(), countFinite(lower, upper)), variable_(variable) {
-  if (variable == StageVariable::q && robot.nq() != robot.nv())
+    : Inequality(std::move(name), robot.nv(), countFinite(lower, upper)),  // the base's entries are ±inf
+      variable_(variable) {
+  const bool floating_q = floatingBaseQ(robot, variable);
+  if (variable == StageVariable::q && robot.nq() != robot.nv() && !floating_q)
     throw std::invalid_argument(
         "kido." + this->name() +
-        ": bounds on q need a robot whose configuration is a plain vector (nq == nv); "
-        "this one has continuous joints");
-  checkBounds(lower, upper);
-  lower_ = lower;
-  upper_ = upper;
+        ": bounds on q need a robot whose configuration is a plain vector (nq == nv), or a free-flyer root "
+        "followed by such joints; this one has continuous or spherical joints");
+  q_index_shift_ = floating_q ? 1 : 0;
+  const Vector lo = floating_q ? toTangentIndices("kido." + this->name(), lower, robot) : lower;
+  const Vector up = floating_q ? toTangentIndices("kido." + this->name(), upper, robot) : upper;
+  checkBounds(lo, up);
+  lower_ = lo;
+  upper_ = up;
   for (int j = 0; j < nv(); ++j)
     if (std::isfinite(upper[j])) upper_index_.push_back(j);
   for (int j = 0; j < nv(); ++j)
     if (std::isfinite(lower[j])) lower_index_.push_back(j);
 }
 
-void BoxConstraint::setBounds(const Vector& lower, const Vector& upper) {
+void BoxConstraint::setBounds(const Vector& lower_given, const Vector& upper_given) {
+  Vector lower = lower_given, upper = upper_given;
+  if (q_index_shift_ == 1 && lower.size() == nv() + 1) {  // nq-sized bounds of a floating base
+    // Joints from q index 7 on; the base stays unbounded (a finite base bound would change m anyway).
+    lower = Vector::Constant(nv(), -INFINITY);
+    upper = Vector::Constant(nv(), INFINITY);
+    lower.tail(nv() - 6) = lower_given.tail(nv() - 6);
+    upper.tail(nv() - 6) = upper_given.tail(nv() - 6);
+  }
   checkBounds(lower, upper);
   for (int j = 0; j < nv(); ++j)
     if (std::isfinite(lower[j]) != std::isfinite(lower_[j]) ||
@@ -99,15 +137,19 @@ const Vector& BoxConstraint::select(const StagePoint& y) const {
       return y.a;
     case StageVariable::u:
       return y.u;
+    case StageVariable::f:
+      break;
   }
   return y.q;
 }
 
 void BoxConstraint::calc(ConstraintData& data, const Robot&, const StagePoint& y) const {
   const Vector& x = select(y);
+  // A floating base's bounded joints sit one entry further in q than in v (the quaternion has 4 entries).
+  const int shift = variable_ == StageVariable::q ? q_index_shift_ : 0;
   int k = 0;
-  for (int j : upper_index_) data.g[k++] = x[j] - upper_[j];
-  for (int j : lower_index_) data.g[k++] = lower_[j] - x[j];
+  for (int j : upper_index_) data.g[k++] = x[j + shift] - upper_[j];
+  for (int j : lower_index_) data.g[k++] = lower_[j] - x[j + shift];
 }
 
 void BoxConstraint::addJacobianTransposeTimes(const ConstraintData&, const ConstVectorRef& w, double scale,

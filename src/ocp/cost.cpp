@@ -5,6 +5,16 @@
 
 namespace kido {
 
+const Vector& emptyVector() {
+  static const Vector empty;
+  return empty;
+}
+
+const std::vector<int>& emptyOffsets() {
+  static const std::vector<int> empty;
+  return empty;
+}
+
 void checkVector(const ConstVectorRef& v, int size, const std::string& what) {
   if (v.size() != size) {
     std::ostringstream msg;
@@ -47,8 +57,9 @@ double CostTerm::calc(CostData& data, const Robot& robot, RobotData& robot_data,
 
 void CostTerm::calcDiff(CostData& data, const Robot& robot, RobotData& robot_data, const StagePoint& x,
                         double scale, VectorRef gradient, MatrixRef hessian) const {
-  const int nv = robot.nv();
-  const int offset = static_cast<int>(variable_) * nv;
+  const int offset = variableOffset(robot.nv(), x);
+  if (offset < 0) return;
+  const int nv = static_cast<int>(data.J.cols());  // the variable's tangent size
   auto g = gradient.segment(offset, nv);
   auto H = hessian.block(offset, offset, nv, nv);
   if (hasIdentityJacobian()) {
@@ -71,9 +82,10 @@ double CostTerm::calcAndDiff(CostData& data, const Robot& robot, RobotData& robo
   }
   // Identity Jacobian (residual = variable - reference): gradient W r and diagonal Hessian W, in one pass
   // over the residual (the solver calls this for every stage and iteration).
+  const int offset = variableOffset(robot.nv(), x);
+  if (offset < 0) return 0;
   residual(data, robot, robot_data, x);
   const int nv = residualSize();
-  const int offset = static_cast<int>(variable_) * nv;
   double twice_value = 0;
   for (int j = 0; j < nv; ++j) {
     const double wr = weight_[j] * data.r[j];

@@ -1,5 +1,7 @@
 #include "kido/ocp/problem.hpp"
 
+#include "kido/ocp/contact_constraints.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -20,6 +22,9 @@ Problem::Problem(std::shared_ptr<const Robot> robot, double horizon, int num_sta
     throw std::invalid_argument(msg.str());
   }
   running_costs_.resize(num_stages);
+  stage_constraints_.resize(num_stages);
+  contacts_ = ContactSchedule(num_stages);
+  baumgarte_ = baumgarteGainsFromTimeConstant(4 * timeStep());
   running_constraints_.resize(num_stages);
   q0_ = robot_->neutralConfiguration();
   v0_ = Vector::Zero(robot_->nv());
@@ -28,7 +33,9 @@ Problem::Problem(std::shared_ptr<const Robot> robot, double horizon, int num_sta
 void Problem::checkCost(const CostPtr& cost) const {
   if (!cost) throw std::invalid_argument("kido.Problem: cost is null");
   // Costs are built for one robot; a mismatch would read out of bounds.
-  if (cost->variable() != StageVariable::q && cost->residualSize() != robot_->nv())
+  const StageVariable var = cost->variable();
+  if ((var == StageVariable::v || var == StageVariable::a || var == StageVariable::u) &&
+      cost->residualSize() != robot_->nv())
     throw std::invalid_argument("kido.Problem: " + cost->name() + " was built for a robot of another size");
 }
 
@@ -51,9 +58,10 @@ void Problem::addRunningCost(CostPtr cost, int stage) {
 
 void Problem::addTerminalCost(CostPtr cost) {
   checkCost(cost);
-  if (cost->variable() == StageVariable::a || cost->variable() == StageVariable::u)
+  if (cost->variable() == StageVariable::a || cost->variable() == StageVariable::u ||
+      cost->variable() == StageVariable::f)
     throw std::invalid_argument("kido.Problem: " + cost->name() +
-                                " depends on a or u, which do not exist at the terminal stage");
+                                " depends on a, u or f, which do not exist at the terminal stage");
   terminal_costs_.push_back(std::move(cost));
   ++version_;
 }
@@ -74,7 +82,7 @@ void Problem::checkConstraint(const ConstraintPtr& constraint) const {
 void Problem::addRunningConstraint(ConstraintPtr constraint) {
   checkConstraint(constraint);
   for (auto& constraints : running_constraints_) constraints.push_back(constraint);
-  ++version_;
+  refreshStageConstraints();
 }
 
 void Problem::addRunningConstraint(ConstraintPtr constraint, int stage) {
@@ -85,7 +93,7 @@ void Problem::addRunningConstraint(ConstraintPtr constraint, int stage) {
     throw std::invalid_argument(msg.str());
   }
   running_constraints_[stage].push_back(std::move(constraint));
-  ++version_;
+  refreshStageConstraints();
 }
 
 void Problem::addTerminalConstraint(ConstraintPtr constraint) {
@@ -100,11 +108,11 @@ void Problem::addTerminalConstraint(ConstraintPtr constraint) {
 void Problem::clearConstraints() {
   for (auto& constraints : running_constraints_) constraints.clear();
   terminal_constraints_.clear();
-  ++version_;
+  refreshStageConstraints();
 }
 
 int Problem::numInequalities(int stage) const {
-  const auto& constraints = stage == num_stages_ ? terminal_constraints_ : running_constraints_[stage];
+  const auto& constraints = stage == num_stages_ ? terminal_constraints_ : stage_constraints_[stage];
   int m = 0;
   for (const auto& c : constraints) m += c->dimension();
   return m;
@@ -123,6 +131,82 @@ void Problem::setInitialState(const Vector& q0, const Vector& v0) {
   if (v0.size() != robot_->nv() || !v0.allFinite()) robot_->checkTangent(v0, "initial velocity v0");
   q0_ = q0;
   v0_ = v0;
+}
+
+int Problem::addContact(const std::string& frame, ContactType type, const pinocchio::SE3& reference) {
+  const int k = contacts_.add(*robot_, frame, type, reference);
+  contact_cones_.push_back(nullptr);
+  refreshStageConstraints();
+  return k;
+}
+
+int Problem::addContact(const std::string& frame, ContactType type, const Vector& q) {
+  robot_->checkConfiguration(q, "configuration of contact '" + frame + "'");
+  RobotData data = robot_->createData();
+  robot_->framesForwardKinematics(data, q);
+  return addContact(frame, type, data.pin.oMf[robot_->frameId(frame)]);
+}
+
+void Problem::setContactReference(int contact, const pinocchio::SE3& reference) {
+  if (contact < 0 || contact >= contacts_.size())
+    throw std::invalid_argument("kido.Problem: setContactReference: contact index out of range");
+  if (!reference.translation().allFinite() || !reference.rotation().allFinite())
+    throw std::invalid_argument("kido.Problem: contact reference contains NaN or infinite entries");
+  contacts_.contact(contact).reference = reference;  // values only: no structure change
+}
+
+void Problem::setContactActive(int stage, const std::string& frame, bool active) {
+  contacts_.setActive(stage, contacts_.index(frame), active);
+  refreshStageConstraints();
+}
+
+void Problem::setContactStatus(int stage, const std::vector<bool>& status) {
+  contacts_.setStatus(stage, status);
+  refreshStageConstraints();
+}
+
+void Problem::setFrictionCoefficient(const std::string& frame, double friction) {
+  const int k = contacts_.index(frame);
+  contacts_.contact(k).friction = friction;
+  const ContactDeclaration& c = contacts_.contact(k);
+  contact_cones_[k] =
+      std::make_shared<ContactWrenchCone>(*robot_, k, c, friction, c.cop_half_length_x, c.cop_half_length_y);
+  refreshStageConstraints();
+}
+
+void Problem::setCenterOfPressureLimits(const std::string& frame, double half_x, double half_y) {
+  const int k = contacts_.index(frame);
+  const ContactDeclaration& c = contacts_.contact(k);
+  if (!(c.friction > 0))
+    throw std::invalid_argument("kido.Problem: set the friction coefficient of contact '" + frame +
+                                "' before its centre-of-pressure limits");
+  contact_cones_[k] = std::make_shared<ContactWrenchCone>(*robot_, k, c, c.friction, half_x, half_y);
+  contacts_.contact(k).cop_half_length_x = half_x;
+  contacts_.contact(k).cop_half_length_y = half_y;
+  refreshStageConstraints();
+}
+
+void Problem::refreshStageConstraints() {
+  for (int i = 0; i < num_stages_; ++i) {
+    stage_constraints_[i] = running_constraints_[i];
+    for (int k : contacts_.activeContacts(i))
+      if (contact_cones_[k]) stage_constraints_[i].push_back(contact_cones_[k]);
+  }
+  ++version_;
+}
+
+void Problem::setBaumgarteGains(double kp, double kv) {
+  if (!(kp >= 0) || !(kv >= 0) || !std::isfinite(kp) || !std::isfinite(kv)) {
+    std::ostringstream msg;
+    msg << "kido.Problem: Baumgarte gains must be finite and >= 0, got kp = " << kp << ", kv = " << kv;
+    throw std::invalid_argument(msg.str());
+  }
+  baumgarte_.k_p = kp;
+  baumgarte_.k_v = kv;
+}
+
+void Problem::setBaumgarteTimeConstant(double time_constant) {
+  baumgarte_ = baumgarteGainsFromTimeConstant(time_constant);
 }
 
 bool Problem::needsKinematics(int stage) const {

@@ -2,6 +2,8 @@
 
 #include <Eigen/LU>
 
+#include "kido/solver/contact_stage.hpp"
+
 namespace kido {
 
 Direction solveDenseNewtonSystem(const Solver& solver) {
@@ -10,9 +12,16 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
   const Solution& s = solver.solution();
   const int n = robot.nv(), N = problem.numStages();
   const double dt = problem.timeStep();
-  const int np = 4 * n * N + 2 * n;  // primal: (q, v, a, u) per stage, (q, v) terminal
-  const int nd = 2 * n + 3 * n * N;  // dual: initial state, then (state equation, inverse dynamics) per stage
-  // Then, per stage with inequalities, Δs_i and the new duals ν⁺_i (m_i each).
+  // Primal: (q, v, a, u, f) per stage, (q, v) terminal. Dual: initial state, then per stage the state
+  // equation, the inverse dynamics and the equalities (5). Then, per stage with inequalities, Δs_i and ν⁺_i.
+  auto nf = [&](int i) { return i < N ? problem.contacts().numForces(i) : 0; };
+  auto nc = [&](int i) { return solver.usesContactPath() && i < N ? problem.numEqualities(i) : 0; };
+  std::vector<int> primal_offset(N + 2), dual_offset(N + 1);
+  for (int i = 0; i <= N; ++i) primal_offset[i + 1] = primal_offset[i] + (i < N ? 4 * n + nf(i) : 2 * n);
+  const int np = primal_offset[N + 1];
+  dual_offset[0] = np + 2 * n;
+  for (int i = 0; i < N; ++i) dual_offset[i + 1] = dual_offset[i] + 3 * n + nc(i);
+  const int nd = dual_offset[N] - np;
   std::vector<int> ineq_offset(N + 1);
   int nineq = 0;
   for (int i = 0; i <= N; ++i) {
@@ -20,7 +29,7 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
     nineq += 2 * solver.stageData(i).ineq.m;
   }
   const int nz = np + nd + nineq;
-  auto qi = [&](int i) { return 4 * n * i; };  // offset of q_i; v_i, a_i, u_i follow
+  auto qi = [&](int i) { return primal_offset[i]; };  // offset of q_i; v_i, a_i, u_i, f_i follow
   Matrix K = Matrix::Zero(nz, nz);
   Vector rhs = Vector::Zero(nz);
   const Matrix I = Matrix::Identity(n, n);
@@ -29,9 +38,9 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
 
   for (int i = 0; i <= N; ++i) {
     const StageKKTData& st = solver.stageData(i);
-    const int ny = i < N ? 4 * n : 2 * n;
-    K.block(qi(i), qi(i), ny, ny) = st.H;
-    rhs.segment(qi(i), ny) = -st.g;
+    const int ny = i < N ? 4 * n + nf(i) : 2 * n;
+    K.block(qi(i), qi(i), ny, ny) = st.H.topLeftCorner(ny, ny);
+    rhs.segment(qi(i), ny) = -st.g.head(ny);
   }
   // Initial state (3), linearised as (17).
   int row = np;
@@ -41,8 +50,8 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
   K.block(row + n, qi(0) + n, n, n) = -I;
   rhs.segment(row, n) = -r;
   rhs.segment(row + n, n) = -(problem.initialVelocity() - s.v[0]);
-  row += 2 * n;
   for (int i = 0; i < N; ++i) {
+    row = dual_offset[i];
     // State equation (4), linearised as (18).
     robot.subtractJacobians(s.q[i], s.q[i + 1], d1, d0);
     robot.subtract(s.q[i], s.q[i + 1], r);
@@ -56,10 +65,21 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
     rhs.segment(row + n, n) = -(s.v[i] - s.v[i + 1] + dt * s.a[i]);
     // Inverse dynamics (2) times Δτ, linearised as (19).
     const StageKKTData& st = solver.stageData(i);
-    K.block(row + 2 * n, qi(i), n, 3 * n) = dt * st.dID;
+    const int fi = qi(i) + 4 * n;
+    if (st.contact) {  // ID(q, v, a, f): [ID_q, ID_v, ID_a] then ID_f
+      const ContactStageData& c = *st.contact;
+      K.block(row + 2 * n, qi(i), n, 3 * n) = dt * c.dID.leftCols(3 * n);
+      K.block(row + 2 * n, fi, n, nf(i)) = dt * c.dID.rightCols(nf(i));
+      // (5) times Δτ: S_p Δu = -S_p u, r_y Δy = -r.
+      const int er = row + 3 * n, p = c.num_passive;
+      K.block(er, qi(i) + 3 * n, p, p) = dt * Matrix::Identity(p, p);
+      K.block(er + p, qi(i), c.nf, 3 * n) = dt * c.baumgarte_jacobian;
+      rhs.segment(er, c.nc) = -dt * c.equality;
+    } else {
+      K.block(row + 2 * n, qi(i), n, 3 * n) = dt * st.dID;
+    }
     K.block(row + 2 * n, qi(i) + 3 * n, n, n) = -dt * I;
     rhs.segment(row + 2 * n, n) = -dt * st.id_residual;
-    row += 3 * n;
   }
   K.block(0, np, np, nd) = K.block(np, 0, nd, np).transpose();
 
@@ -70,7 +90,7 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
     const StageKKTData& st = solver.stageData(i);
     const int m = st.ineq.m;
     if (m == 0) continue;
-    const int ny = i < N ? 4 * n : 2 * n;
+    const int ny = i < N ? 4 * n + nf(i) : 2 * n;
     const double scale = i < N ? dt : 1.0;
     const auto& constraints = i < N ? problem.runningConstraints(i) : problem.terminalConstraints();
     Matrix J(m, ny);
@@ -92,6 +112,10 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
 
   const Vector z = K.fullPivLu().solve(rhs);
   Direction d(n, N);
+  for (int i = 0; i < N; ++i) {
+    d.df[i] = z.segment(qi(i) + 4 * n, nf(i));
+    d.mu[i] = z.segment(dual_offset[i] + 3 * n, nc(i));
+  }
   for (int i = 0; i <= N; ++i) {
     const int m = solver.stageData(i).ineq.m;
     d.ds[i] = z.segment(ineq_offset[i], m);
@@ -105,7 +129,7 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
     if (i == N) break;
     d.da[i] = z.segment(qi(i) + 2 * n, n);
     d.du[i] = z.segment(qi(i) + 3 * n, n);
-    const int m = np + 2 * n + 3 * n * i;
+    const int m = dual_offset[i];
     d.lambda[i + 1] = z.segment(m, n);
     d.gamma[i + 1] = z.segment(m + n, n);
     d.beta[i] = z.segment(m + 2 * n, n);

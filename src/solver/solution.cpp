@@ -16,7 +16,9 @@ Solution::Solution(int nq, int nv, int N)
       lambda(N + 1, Vector::Zero(nv)),
       gamma(N + 1, Vector::Zero(nv)),
       s(N + 1),
-      nu(N + 1) {}
+      nu(N + 1),
+      f(N),
+      mu(N) {}
 
 Direction::Direction(int nv, int N)
     : dq(N + 1, Vector::Zero(nv)),
@@ -27,7 +29,9 @@ Direction::Direction(int nv, int N)
       lambda(N + 1, Vector::Zero(nv)),
       gamma(N + 1, Vector::Zero(nv)),
       ds(N + 1),
-      dnu(N + 1) {}
+      dnu(N + 1),
+      df(N),
+      mu(N) {}
 
 namespace {
 void checkTrajectory(const std::vector<Vector>& x, std::size_t length, int size, const char* name) {
@@ -75,6 +79,8 @@ void applyStep(const Robot& robot, const Solution& from, const Direction& d, dou
     to.a[i] = from.a[i] + alpha * d.da[i];
     to.u[i] = from.u[i] + alpha * d.du[i];
     to.beta[i] = from.beta[i] + alpha * (d.beta[i] - from.beta[i]);
+    if (from.f[i].size() > 0) to.f[i] = from.f[i] + alpha * d.df[i];
+    if (from.mu[i].size() > 0) to.mu[i] = from.mu[i] + alpha * (d.mu[i] - from.mu[i]);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kido/solver/contact_stage.hpp"
 #include "kido/solver/iteration_log.hpp"
 
 #ifdef _OPENMP
@@ -74,17 +75,19 @@ Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
                problem_ ? problem_->timeStep() : 1.0) {
   if (!problem_) throw std::invalid_argument("kido.Solver: problem is null");
   options_.check();
-  if (!problem_->robot().hasEuclideanTangent())
-    throw std::invalid_argument(
-        "kido.Solver: the robot has joints whose configuration space is not a vector space (free-flyer, "
-        "spherical or planar joints); this version supports fixed-base robots with revolute, prismatic and "
-        "continuous joints");
   const Robot& robot = problem_->robot();
+  if (!robot.hasEuclideanTangent() && !robot.hasFloatingBase())
+    throw std::invalid_argument(
+        "kido.Solver: the robot has joints whose configuration space is not a vector space (spherical or "
+        "planar joints) below its root; supported are revolute, prismatic and continuous joints on a fixed "
+        "base or under a free-flyer root");
+  contact_path_ = problem_->hasStageEqualities();
   const int n = robot.nv(), N = problem_->numStages();
   solution_ = Solution(robot.nq(), n, N);
   trial_ = solution_;
   direction_ = Direction(n, N);
   initial_residual_ = Vector::Zero(2 * n);
+  initial_x0_ = Vector::Zero(2 * n);
   scratch_ = Vector::Zero(n);
   reserveRobotData();
   reason_.reserve(160);  // every reason fits: setting it never allocates
@@ -104,9 +107,11 @@ void Solver::rebuildIfProblemChanged() {
   stages_.clear();
   for (int i = 0; i < N; ++i)
     stages_.push_back(std::make_unique<StageKKTData>(problem_->robot(), problem_->runningCosts(i),
-                                                     problem_->runningConstraints(i), false));
+                                                     problem_->runningConstraints(i), false,
+                                                     problem_->contacts().numForces(i)));
   stages_.push_back(std::make_unique<StageKKTData>(problem_->robot(), problem_->terminalCosts(),
                                                    problem_->terminalConstraints(), true));
+  if (contact_path_) rebuildContactPath();
   for (int i = 0; i <= N; ++i) {
     const int m = stages_[i]->ineq.m;
     direction_.ds[i] = Vector::Zero(m);
@@ -115,6 +120,32 @@ void Solver::rebuildIfProblemChanged() {
   }
   structure_version_ = problem_->structureVersion();
   if (!slacksValid()) initializeSlacks();
+}
+
+void Solver::rebuildContactPath() {
+  const int N = problem_->numStages(), n = problem_->robot().nv();
+  std::vector<ConstrainedStageSize> sizes;
+  for (int i = 0; i <= N; ++i) {
+    stages_[i]->contact = std::make_unique<ContactStageData>(*problem_, i);
+    if (i < N) sizes.push_back({problem_->contacts().numForces(i), problem_->numEqualities(i)});
+  }
+  const int nb = problem_->robot().hasFloatingBase() ? 6 : 0;
+  contact_riccati_ = std::make_unique<ConstrainedRiccati>(n, nb, problem_->timeStep(), sizes);
+  resizeContactVariables(solution_);
+  resizeContactVariables(trial_);
+  for (int i = 0; i < N; ++i) {
+    direction_.df[i] = Vector::Zero(problem_->contacts().numForces(i));
+    direction_.mu[i] = Vector::Zero(problem_->numEqualities(i));
+  }
+}
+
+void Solver::resizeContactVariables(Solution& x) const {
+  // Keep a warm start where a stage's sizes did not change; zeros where its contacts did.
+  for (int i = 0; i < problem_->numStages(); ++i) {
+    const int nf = problem_->contacts().numForces(i), nc = problem_->numEqualities(i);
+    if (x.f[i].size() != nf) x.f[i] = Vector::Zero(nf);
+    if (x.mu[i].size() != nc) x.mu[i] = Vector::Zero(nc);
+  }
 }
 
 void Solver::initializeFromInitialState() {
@@ -131,6 +162,8 @@ void Solver::initializeFromInitialState() {
     solution_.a[i].setZero();
     solution_.u[i].setZero();
     solution_.beta[i].setZero();
+    solution_.f[i].setZero();
+    solution_.mu[i].setZero();
   }
   initializeSlacks();
 }
@@ -140,8 +173,8 @@ void Solver::initializeSlacks() {
   const Vector empty;
   for (int i = 0; i <= N; ++i) {
     const Solution& x = solution_;
-    const StagePoint y =
-        i < N ? StagePoint{x.q[i], x.v[i], x.a[i], x.u[i]} : StagePoint{x.q[i], x.v[i], empty, empty};
+    const StagePoint y = i < N ? StagePoint{x.q[i], x.v[i], x.a[i], x.u[i], x.f[i], problem_->contacts().forceOffsets(i)}
+                               : StagePoint{x.q[i], x.v[i], empty, empty};
     const auto& constraints = i < N ? problem_->runningConstraints(i) : problem_->terminalConstraints();
     kido::initializeSlacks(constraints, problem_->robot(), y, options_.barrier_init, stages_[i]->ineq,
                            solution_.s[i], solution_.nu[i]);
@@ -165,7 +198,17 @@ void Solver::setBarrier(double barrier) {
 
 void Solver::setInitialGuess(const Solution& guess) {
   checkSolution(guess, problem_->robot(), problem_->numStages());
+  for (int i = 0; i < problem_->numStages(); ++i) {
+    const auto bad = [&](const Vector& x, int size) { return x.size() != 0 && (x.size() != size || !x.allFinite()); };
+    if (bad(guess.f[i], problem_->contacts().numForces(i)) || bad(guess.mu[i], problem_->numEqualities(i))) {
+      std::ostringstream msg;
+      msg << "initial guess: f[" << i << "] / mu[" << i << "] must have sizes " << problem_->contacts().numForces(i)
+          << " / " << problem_->numEqualities(i) << " (the stage's active contacts) and finite entries";
+      throw std::invalid_argument(msg.str());
+    }
+  }
   solution_ = guess;
+  resizeContactVariables(solution_);
   for (auto& q : solution_.q) q = problem_->robot().normalize(q);
   if (!slacksValid()) initializeSlacks();  // a guess without (valid) slacks and duals
 }
@@ -175,12 +218,21 @@ void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
   reserveRobotData();  // allocates only if options().threads grew since the last evaluation
   forEachStage(N + 1, options_.threads, [&](int i, int thread) {
     RobotData& robot_data = robot_data_[thread];
-    if (i < N)
+    if (contact_path_) {
+      if (i < N)
+        evaluateContactStage(*problem_, i, s, robot_data, *stages_[i], contact_riccati_->stage(i), barrier_);
+      else
+        evaluateContactTerminal(*problem_, s, robot_data, *stages_[N], contact_riccati_->terminal(), barrier_);
+    } else if (i < N) {
       evaluateStage(*problem_, i, s, robot_data, *stages_[i], riccati_.stage(i), exact_hessian, barrier_);
-    else
+    } else {
       evaluateTerminal(*problem_, s, robot_data, *stages_[N], riccati_.terminal(), barrier_);
+    }
   });
-  initialStateResidual(*problem_, s, initial_residual_);
+  if (contact_path_)
+    contactInitialState(*problem_, s, *stages_[0], initial_residual_, initial_x0_);
+  else
+    initialStateResidual(*problem_, s, initial_residual_);
   // Serial reduction in a fixed order, so any thread count gives the same numbers.
   double primal = initial_residual_.squaredNorm(), dual = 0, cost = 0, l1 = initial_residual_.lpNorm<1>();
   double complementarity = 0, barrier_complementarity = 0, barrier_cost = 0, violation = 0;
@@ -207,12 +259,13 @@ void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
 
 double Solver::evaluate() {
   rebuildIfProblemChanged();
-  exact_hessian_active_ = options_.exact_hessian;
+  exact_hessian_active_ = options_.exact_hessian && !contact_path_;  // Gauss-Newton only with contacts
   evaluateAt(solution_, exact_hessian_active_);
   return kkt_error_;
 }
 
 bool Solver::computeDirection() {
+  if (contact_path_) return computeContactDirection();
   const int failed_stage = riccati_.backward();
   if (failed_stage >= 0) {
     // snprintf into reason_'s reserved capacity: with the exact Hessian this failure is a normal event
@@ -236,6 +289,38 @@ bool Solver::computeDirection() {
   forEachStage(N, n >= kParallelExpansionMinNv ? options_.threads : 1,
                [&](int i, int) { expandStage(*problem_, i, solution_, *stages_[i], direction_); });
   expandTerminal(*problem_, solution_, *stages_[N], direction_);
+  fractionToBoundary();
+  return true;
+}
+
+bool Solver::computeContactDirection() {
+  const int failed_stage = contact_riccati_->backward();
+  if (failed_stage >= 0) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg,
+                  "Riccati recursion: the stage KKT system is singular at stage %d (add a torque cost on the "
+                  "actuated joints, or check the contact Jacobians)",
+                  failed_stage);
+    reason_.assign(msg);
+    return false;
+  }
+  const int N = problem_->numStages();
+  const int n = problem_->robot().nv();
+  contact_riccati_->forward(initial_x0_);
+  for (int i = 0; i <= N; ++i) {
+    const ConstrainedRiccati& r = *contact_riccati_;
+    direction_.dq[i] = r.state(i).head(n);
+    direction_.dv[i] = r.state(i).tail(n);
+    direction_.lambda[i] = r.costate(i).head(n);  // π_q; expandContactStage maps it to λ on the manifold
+    direction_.gamma[i] = r.costate(i).tail(n);
+    if (i == N) break;
+    direction_.da[i] = r.control(i).head(n);
+    direction_.df[i] = r.control(i).tail(direction_.df[i].size());
+    direction_.mu[i] = r.multiplier(i);  // Δτ μ⁺
+  }
+  forEachStage(N, options_.threads,
+               [&](int i, int) { expandContactStage(*problem_, i, solution_, *stages_[i], direction_); });
+  expandContactTerminal(*problem_, solution_, *stages_[N], direction_);
   fractionToBoundary();
   return true;
 }
@@ -305,6 +390,7 @@ double Solver::meritDirectionalDerivative(double rho) const {
     const Vector& g = stages_[i]->g;
     slope += g.segment(0, n).dot(direction_.dq[i]) + g.segment(n, n).dot(direction_.dv[i]);
     if (i < N) slope += g.segment(2 * n, n).dot(direction_.da[i]) + g.segment(3 * n, n).dot(direction_.du[i]);
+    if (i < N && direction_.df[i].size() > 0) slope += g.segment(4 * n, direction_.df[i].size()).dot(direction_.df[i]);
     if (stages_[i]->ineq.m > 0) {  // the barrier -ε scale Σ log s
       const double scale = i < N ? problem_->timeStep() : 1.0;
       slope -= barrier_ * scale * direction_.ds[i].cwiseQuotient(solution_.s[i]).sum();
@@ -322,6 +408,8 @@ double Solver::lineSearch(double& rho) {
     max_multiplier = std::max({max_multiplier, direction_.lambda[i].lpNorm<Eigen::Infinity>(),
                                direction_.gamma[i].lpNorm<Eigen::Infinity>()});
     if (i < N) max_multiplier = std::max(max_multiplier, direction_.beta[i].lpNorm<Eigen::Infinity>());
+    if (i < N && direction_.mu[i].size() > 0)
+      max_multiplier = std::max(max_multiplier, direction_.mu[i].lpNorm<Eigen::Infinity>());
     if (stages_[i]->ineq.m > 0)
       max_multiplier =
           std::max(max_multiplier, (solution_.nu[i] + direction_.dnu[i]).lpNorm<Eigen::Infinity>());
@@ -377,7 +465,8 @@ SolverResult Solver::solve() {
                          interior_point ? barrier_ : 0.0,
                          0.0,
                          max_violation_};
-    if (!exact_hessian_active_ && options_.switch_to_exact_hessian && contractsSlowly(result.history)) {
+    if (!exact_hessian_active_ && !contact_path_ && options_.switch_to_exact_hessian &&
+        contractsSlowly(result.history)) {
       exact_hessian_active_ = true;
       evaluateAt(solution_, true);  // same iterate and residuals, now with β^T ∇²ID in the Hessian
     }
@@ -389,7 +478,10 @@ SolverResult Solver::solve() {
     } else if (kkt <= options_.kkt_tolerance) {
       result.status = SolverStatus::Converged;
       result.reason = "KKT error below tolerance";
-      riccati_.backward();  // feedback gain at the solution itself
+      if (contact_path_)
+        contact_riccati_->backward();
+      else
+        riccati_.backward();  // feedback gain at the solution itself
     } else if (k == options_.max_iterations) {
       result.status = SolverStatus::MaxIterations;
       result.reason = "maximum number of iterations reached";
@@ -425,9 +517,20 @@ SolverResult Solver::solve() {
   return result;
 }
 
+Matrix Solver::accelerationFeedbackGain() const {
+  if (!contact_path_) return riccati_.factor(0).K;
+  return contact_riccati_->feedbackGainW().topRows(problem_->robot().nv());
+}
+
 Matrix Solver::torqueFeedbackGain() const {
   const int n = problem_->robot().nv();
   const StageKKTData& s0 = *stages_[0];
+  if (contact_path_) {  // (19): Δu_0 = ID_x Δx_0 + ID_w Δw_0, w = (Δa, Δf)
+    const Matrix& dID = s0.contact->dID;
+    Matrix Ku = dID.leftCols(2 * n);
+    Ku.noalias() += dID.rightCols(dID.cols() - 2 * n) * contact_riccati_->feedbackGainW();
+    return Ku;
+  }
   Matrix Ku = s0.dID.leftCols(2 * n);
   Ku.noalias() += s0.dID.rightCols(n) * accelerationFeedbackGain();
   return Ku;

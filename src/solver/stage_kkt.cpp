@@ -1,6 +1,7 @@
 #include "kido/solver/stage_kkt.hpp"
 
 #include "../internal/fixed_size.hpp"
+#include "kido/solver/contact_stage.hpp"
 
 namespace kido {
 
@@ -9,10 +10,10 @@ const Vector kEmpty;  // a and u of the terminal stage
 }  // namespace
 
 StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_terms,
-                           const std::vector<ConstraintPtr>& constraints, bool terminal)
-    : ineq(constraints, terminal ? 2 * robot.nv() : 4 * robot.nv()) {
+                           const std::vector<ConstraintPtr>& constraints, bool terminal, int num_forces)
+    : ineq(constraints, terminal ? 2 * robot.nv() : 4 * robot.nv() + num_forces) {
   const int n = robot.nv();
-  const int ny = terminal ? 2 * n : 4 * n;
+  const int ny = terminal ? 2 * n : 4 * n + num_forces;
   for (const auto& c : cost_terms) {
     costs.push_back(c->createData(robot));
     needs_kinematics = needs_kinematics || c->needsKinematics();
@@ -37,6 +38,8 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
   hessian_coupled = !ineq.block_diagonal;
 }
 
+StageKKTData::~StageKKTData() = default;
+
 namespace {
 
 /// Zeroes what the costs accumulate into. Each cost writes only its own variable's diagonal block of H, so
@@ -44,6 +47,10 @@ namespace {
 /// ever written, unless the exact inverse-dynamics Hessian has filled the coupled (q, v, a) block since.
 void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
   data.g.setZero();
+  if (data.contact) {  // the contact path's costs and constraints may couple any variables
+    data.H.setZero();
+    return;
+  }
   if (data.hessian_coupled) {
     data.H.setZero();
     data.hessian_coupled = !data.ineq.block_diagonal;
@@ -53,16 +60,6 @@ void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
     data.H.diagonal().setZero();
   else
     for (int k = 0; k < num_variables; ++k) data.H.block(k * n, k * n, n, n).setZero();
-}
-
-double evaluateCosts(const std::vector<CostPtr>& terms, const Robot& robot, RobotData& robot_data,
-                     const StagePoint& x, double scale, int num_variables, StageKKTData& data) {
-  if (data.needs_kinematics) robot.computeKinematicsAndJacobians(robot_data, x.q);
-  resetCostDerivatives(robot.nv(), num_variables, data);
-  double cost = 0;
-  for (std::size_t k = 0; k < terms.size(); ++k)
-    cost += terms[k]->calcAndDiff(*data.costs[k], robot, robot_data, x, scale, data.g, data.H);
-  return scale * cost;
 }
 
 /// true if the n x n block is diagonal with entries >= 0 (every torque cost so far: then its square root
@@ -229,6 +226,16 @@ void stationarityAndCondensing(int n, double dt, const Solution& s, int i, Stage
 
 }  // namespace
 
+double evaluateStageCosts(const std::vector<CostPtr>& terms, const Robot& robot, RobotData& robot_data,
+                     const StagePoint& x, double scale, int num_variables, StageKKTData& data) {
+  if (data.needs_kinematics) robot.computeKinematicsAndJacobians(robot_data, x.q);
+  resetCostDerivatives(robot.nv(), num_variables, data);
+  double cost = 0;
+  for (std::size_t k = 0; k < terms.size(); ++k)
+    cost += terms[k]->calcAndDiff(*data.costs[k], robot, robot_data, x, scale, data.g, data.H);
+  return scale * cost;
+}
+
 void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& robot_data,
                    StageKKTData& data, LQStage& lq, bool exact_hessian, double barrier) {
   const Robot& robot = problem.robot();
@@ -240,7 +247,7 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& 
   data.id_residual = robot_data.pin.tau - u;
 
   const StagePoint y{q, v, a, u};
-  data.cost = evaluateCosts(problem.runningCosts(i), robot, robot_data, y, dt, 4, data);
+  data.cost = evaluateStageCosts(problem.runningCosts(i), robot, robot_data, y, dt, 4, data);
   if (exact_hessian) {
     data.beta_dt = dt * s.beta[i];
     robot.addInverseDynamicsHessian(robot_data, q, v, a, data.beta_dt, data.H.topLeftCorner(3 * n, 3 * n));
@@ -272,7 +279,7 @@ void evaluateTerminal(const Problem& problem, const Solution& s, RobotData& robo
   const int n = robot.nv();
   const int N = problem.numStages();
   const StagePoint y{s.q[N], s.v[N], kEmpty, kEmpty};
-  data.cost = evaluateCosts(problem.terminalCosts(), robot, robot_data, y, 1.0, 2, data);
+  data.cost = evaluateStageCosts(problem.terminalCosts(), robot, robot_data, y, 1.0, 2, data);
   evaluateInequalities(problem.terminalConstraints(), robot, y, s.s[N], s.nu[N], barrier, 1.0, data.ineq,
                        data.H);
   // (8) with δ_{q_N}(q_{N-1}, q_N) = -I.

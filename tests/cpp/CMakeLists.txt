@@ -28,11 +28,14 @@ if(NOT EXISTS "${KIDO_TEST_URDF}")
   message(FATAL_ERROR "KIDO_TEST_URDF='${KIDO_TEST_URDF}' does not exist; pass -DKIDO_TEST_URDF=/path/to/panda.urdf")
 endif()
 message(STATUS "kido tests: Panda URDF ${KIDO_TEST_URDF}")
+# example-robot-data's robots directory (ANYmal, Talos): the legged tests.
+get_filename_component(KIDO_TEST_ERD_ROBOTS "${KIDO_TEST_URDF}/../../.." ABSOLUTE)
 
 function(kido_add_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE kido::kido GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE KIDO_TEST_URDF="${KIDO_TEST_URDF}")
+  target_compile_definitions(${name} PRIVATE KIDO_TEST_URDF="${KIDO_TEST_URDF}"
+                                                KIDO_TEST_ERD_ROBOTS="${KIDO_TEST_ERD_ROBOTS}")
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endfunction()
@@ -42,6 +45,7 @@ kido_add_test(test_constraints)
 kido_add_test(test_newton_direction)
 kido_add_test(test_solver)
 kido_add_test(test_allocation)
+kido_add_test(test_contact_solver)
 
 # The C++ example: the paper's Fig. 2 reaching problem; exits 0 on convergence.
 add_executable(arm_reaching ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/cpp/arm_reaching.cpp)

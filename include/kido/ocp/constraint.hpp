@@ -63,7 +63,9 @@ using ConstraintPtr = std::shared_ptr<const Inequality>;
 class BoxConstraint : public Inequality {
  public:
   /// Throws std::invalid_argument on wrong sizes, NaN, lower > upper, or a q bound on a robot whose q is not
-  /// a plain vector (continuous joints: nq != nv).
+  /// a plain vector (continuous joints: nq != nv). A floating base is the exception: its q bounds have size
+  /// nq with the free-flyer's 7 entries ±inf (as Robot's limits are), and lower()/upper() then return them
+  /// by velocity index (size nv, the base's 6 entries ±inf).
   BoxConstraint(std::string name, const Robot& robot, StageVariable variable, const Vector& lower,
                 const Vector& upper);
 
@@ -89,8 +91,9 @@ class BoxConstraint : public Inequality {
   void checkBounds(const Vector& lower, const Vector& upper) const;
   const Vector& select(const StagePoint& y) const;
   StageVariable variable_;
-  Vector lower_, upper_;
+  Vector lower_, upper_;  // tangent-indexed (size nv)
   std::vector<int> upper_index_, lower_index_;  // entries with a finite bound
+  int q_index_shift_ = 0;  // 1 for q bounds of a floating base: joint j sits at q[j + 1]
 };
 
 /// Joint position limits on q (running or terminal); without bounds, the URDF's.

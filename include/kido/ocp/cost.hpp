@@ -5,20 +5,33 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "kido/robot/robot.hpp"
 
 namespace kido {
 
-/// Which stage variable a cost term depends on. Stage layout of gradients/Hessians: (q, v, a, u), nv each.
-enum class StageVariable { q = 0, v = 1, a = 2, u = 3 };
+/// Which stage variable a cost term depends on. Stage layout of gradients/Hessians: (q, v, a, u), nv each,
+/// then f (the stacked forces of the stage's active contacts, nf_i) on stages with contacts.
+enum class StageVariable { q = 0, v = 1, a = 2, u = 3, f = 4 };
 
-/// The point a cost is evaluated at. a and u are empty on the terminal stage.
+/// An empty vector: a and u of the terminal stage, f of a stage without contacts.
+const Vector& emptyVector();
+const std::vector<int>& emptyOffsets();
+
+/// The point a cost is evaluated at. a and u are empty on the terminal stage, f without active contacts.
+/// force_offsets[k]: where contact k's block starts in f at this stage, -1 if k is inactive (or empty).
 struct StagePoint {
   const Vector& q;
   const Vector& v;
   const Vector& a;
   const Vector& u;
+  const Vector& f = emptyVector();
+  const std::vector<int>& force_offsets = emptyOffsets();
+  /// Offset of contact k's force in f, or -1 if it has none at this stage.
+  int forceOffset(int k) const {
+    return k < static_cast<int>(force_offsets.size()) ? force_offsets[k] : -1;
+  }
 };
 
 struct CostData {
@@ -57,6 +70,12 @@ class CostTerm {
   bool hasDiagonalHessian() const { return hasIdentityJacobian(); }
   /// Frame costs need joint placements and Jacobians computed before calc/calcDiff.
   virtual bool needsKinematics() const { return false; }
+  /// First row of the cost's variable in the stage layout (q, v, a, u, f); -1 if the cost has no variable at
+  /// this stage (a force cost of an inactive contact), then it adds nothing.
+  virtual int variableOffset(int nv, const StagePoint& x) const {
+    (void)x;
+    return static_cast<int>(variable_) * nv;
+  }
 
  protected:
   virtual void residual(CostData& data, const Robot& robot, RobotData& robot_data,

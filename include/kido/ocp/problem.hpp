@@ -3,9 +3,11 @@
 // terminal cost φ(q_N, v_N). Stateless with respect to the solver: solver workspaces are built from it.
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "kido/ocp/constraint.hpp"
+#include "kido/ocp/contact.hpp"
 #include "kido/ocp/cost.hpp"
 
 namespace kido {
@@ -33,6 +35,34 @@ class Problem {
   void addTerminalConstraint(ConstraintPtr constraint);
   void clearConstraints();
 
+  // --- contacts (floating-base robots; see contact.hpp) --------------------------------------------
+  /// Declares a contact on `frame`, active at every running stage; returns its index. The reference is the
+  /// frame's placement where the contact holds (Point3D: only its translation is used).
+  int addContact(const std::string& frame, ContactType type, const pinocchio::SE3& reference);
+  /// Same, with the reference taken as the frame's placement at configuration q.
+  int addContact(const std::string& frame, ContactType type, const Vector& q);
+  void setContactReference(int contact, const pinocchio::SE3& reference);
+  void setContactActive(int stage, const std::string& frame, bool active);
+  /// status[k] for every declared contact k (declaration order).
+  void setContactStatus(int stage, const std::vector<bool>& status);
+  const ContactSchedule& contacts() const { return contacts_; }
+  /// Gains of the Baumgarte equalities acc + k_v vel + k_p err = 0; by default from a time constant of
+  /// 4 Δτ (kido's forward Euler is stable for k_v Δτ < 2).
+  /// Linearised friction cone and unilateral normal force on the contact's force (ContactWrenchCone), at
+  /// every stage where it is active. Throws unless μ is finite and > 0.
+  void setFrictionCoefficient(const std::string& frame, double friction);
+  /// Centre of pressure of a Surface6D contact inside [-X, X] x [-Y, Y] of its frame (needs a friction
+  /// coefficient first). Throws on negative or non-finite sizes.
+  void setCenterOfPressureLimits(const std::string& frame, double half_length_x, double half_length_y);
+  void setBaumgarteGains(double kp, double kv);
+  void setBaumgarteTimeConstant(double time_constant);
+  const BaumgarteGains& baumgarteGains() const { return baumgarte_; }
+  /// True if the stages carry equalities (5): a floating base (zero torque on its 6 passive joints) or a
+  /// contact. The solver then uses its contact path (general A_i, stage equalities in the Riccati step).
+  bool hasStageEqualities() const { return robot_->hasFloatingBase() || !contacts_.empty(); }
+  /// Number of equalities of stage i < N: the passive joints plus every active contact's dimension.
+  int numEqualities(int stage) const { return robot_->numPassiveJoints() + contacts_.numForces(stage); }
+
   /// Initial state (q̄, v̄) of (3). Throws on wrong sizes or non-finite values.
   void setInitialState(const Vector& q0, const Vector& v0);
 
@@ -45,9 +75,8 @@ class Problem {
   const Vector& initialVelocity() const { return v0_; }
   const std::vector<CostPtr>& runningCosts(int stage) const { return running_costs_[stage]; }
   const std::vector<CostPtr>& terminalCosts() const { return terminal_costs_; }
-  const std::vector<ConstraintPtr>& runningConstraints(int stage) const {
-    return running_constraints_[stage];
-  }
+  /// The inequalities of stage i < N: the user's, then the contact cones of its active contacts.
+  const std::vector<ConstraintPtr>& runningConstraints(int stage) const { return stage_constraints_[stage]; }
   const std::vector<ConstraintPtr>& terminalConstraints() const { return terminal_constraints_; }
   /// Number of scalar inequalities at stage i (i == N: terminal).
   int numInequalities(int stage) const;
@@ -59,14 +88,19 @@ class Problem {
  private:
   void checkCost(const CostPtr& cost) const;
   void checkConstraint(const ConstraintPtr& constraint) const;
+  void refreshStageConstraints();
   std::shared_ptr<const Robot> robot_;
   double horizon_;
   int num_stages_;
   Vector q0_, v0_;
   std::vector<std::vector<CostPtr>> running_costs_;
   std::vector<CostPtr> terminal_costs_;
-  std::vector<std::vector<ConstraintPtr>> running_constraints_;
+  std::vector<std::vector<ConstraintPtr>> running_constraints_;  // the user's
+  std::vector<std::vector<ConstraintPtr>> stage_constraints_;    // the user's and the contact cones
+  std::vector<ConstraintPtr> contact_cones_;                     // per contact, null without friction
   std::vector<ConstraintPtr> terminal_constraints_;
+  ContactSchedule contacts_;
+  BaumgarteGains baumgarte_;
   unsigned long version_ = 0;
 };
 

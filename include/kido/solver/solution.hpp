@@ -7,8 +7,10 @@
 
 namespace kido {
 
-/// Primal variables y_i = (q_i, v_i, a_i, u_i) (f_i empty for free motion) and multipliers: λ_i, γ_i of
-/// (3)/(4) (i = 0..N) and β_i of (2) (i < N).
+/// Primal variables y_i = (q_i, v_i, a_i, u_i, f_i) and multipliers: λ_i, γ_i of (3)/(4) (i = 0..N), β_i of
+/// (2) and μ_i of the equalities (5) (i < N). f_i stacks the forces of the contacts active at stage i and μ_i
+/// has one entry per passive joint then per active contact component; both are empty for a fixed-base robot
+/// without contacts.
 struct Solution {
   Solution() = default;
   Solution(int nq, int nv, int num_stages);
@@ -18,6 +20,7 @@ struct Solution {
   std::vector<Vector> beta;           ///< N
   std::vector<Vector> lambda, gamma;  ///< N + 1
   std::vector<Vector> s, nu;          ///< N + 1: slacks and duals of the inequalities (7), (12); size m_i
+  std::vector<Vector> f, mu;          ///< N: contact forces (size nf_i) and equality multipliers (size c_i)
 };
 
 /// Newton direction of the primal variables and the new multipliers (full values, not increments: with a
@@ -31,6 +34,8 @@ struct Direction {
   std::vector<Vector> beta;           ///< N
   std::vector<Vector> lambda, gamma;  ///< N + 1
   std::vector<Vector> ds, dnu;        ///< N + 1: increments of the slacks and duals
+  std::vector<Vector> df;             ///< N: increments of the contact forces
+  std::vector<Vector> mu;             ///< N: new equality multipliers
 };
 
 /// Throws std::invalid_argument unless the solution has N stages of the robot's sizes with finite entries.

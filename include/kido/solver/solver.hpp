@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "kido/ocp/problem.hpp"
+#include "kido/riccati/constrained_riccati.hpp"
 #include "kido/riccati/riccati.hpp"
 #include "kido/solver/solution.hpp"
 #include "kido/solver/stage_kkt.hpp"
@@ -110,6 +111,9 @@ class Solver {
   const Direction& direction() const { return direction_; }
   const StageKKTData& stageData(int i) const { return *stages_[i]; }
   const RiccatiRecursion& riccati() const { return riccati_; }
+  /// True for floating-base robots and problems with contacts: stage equalities (5) and the general A_i.
+  bool usesContactPath() const { return contact_path_; }
+  const ConstrainedRiccati& constrainedRiccati() const { return *contact_riccati_; }
   double kktError() const { return kkt_error_; }
   /// KKT error of the barrier subproblem (complementarity s∘ν - ε instead of s∘ν).
   double barrierKktError() const { return barrier_kkt_error_; }
@@ -122,7 +126,8 @@ class Solver {
   const std::string& reason() const { return reason_; }
 
   /// Feedback of the LQ subproblem at stage 0 at the last linearisation: Δa_0 = K Δx_0, K is n x 2n.
-  const Matrix& accelerationFeedbackGain() const { return riccati_.factor(0).K; }
+  /// On the contact path the first n rows of the control law w = (Δa, Δf) = K_w Δx_0 + k_w.
+  Matrix accelerationFeedbackGain() const;
   /// Torque feedback Δu_0 = K_u Δx_0 with K_u = [ID_q, ID_v] + M K (from (19)), n x 2n.
   Matrix torqueFeedbackGain() const;
 
@@ -130,6 +135,9 @@ class Solver {
   void rebuildIfProblemChanged();
   void reserveRobotData();  // one pinocchio Data per thread of options_.threads
   void evaluateAt(const Solution& s, bool exact_hessian);
+  void rebuildContactPath();
+  void resizeContactVariables(Solution& s) const;
+  bool computeContactDirection();
   bool gaussNewtonDirection();  // fallback of the exact Hessian: re-linearise without β^T ∇²ID
   bool contractsSlowly(const std::vector<IterationStats>& history) const;
   void initializeSlacks();
@@ -149,6 +157,9 @@ class Solver {
   std::vector<std::unique_ptr<StageKKTData>> stages_;  // N + 1, the last is the terminal stage
   std::vector<RobotData> robot_data_;                  // pinocchio's workspace, one per thread
   RiccatiRecursion riccati_;
+  bool contact_path_ = false;
+  std::unique_ptr<ConstrainedRiccati> contact_riccati_;  // the contact path's LQ back-end
+  Vector initial_x0_;                                     // Δx_0 of (17) (the contact path's manifold form)
   Vector initial_residual_;
   Vector scratch_;
   bool exact_hessian_active_ = false;  // options_.exact_hessian, or switched on by slow contraction

@@ -14,9 +14,13 @@
 namespace kido {
 
 /// All workspace of one stage: cost data, derivatives, KKT residuals (pinocchio's Data is per thread).
+struct ContactStageData;
+
 struct StageKKTData {
+  /// num_forces: nf_i of a contact-path stage, whose layout is (q, v, a, u, f).
   StageKKTData(const Robot& robot, const std::vector<CostPtr>& costs,
-               const std::vector<ConstraintPtr>& constraints, bool terminal);
+               const std::vector<ConstraintPtr>& constraints, bool terminal, int num_forces = 0);
+  ~StageKKTData();
 
   std::vector<std::unique_ptr<CostData>> costs;
   bool needs_kinematics = false;
@@ -42,7 +46,14 @@ struct StageKKTData {
   double primal_squared = 0;  ///< squared norm of this stage's equality-constraint residuals
   double dual_squared = 0;    ///< squared norm of this stage's stationarity residuals
   double constraint_l1 = 0;   ///< l1 norm of the constraint residuals (merit function)
+
+  std::unique_ptr<ContactStageData> contact;  ///< the contact path's extra data (null on the fixed-base path)
 };
+
+/// Sum of the stage's cost terms at x times scale, with their gradient and Gauss-Newton Hessian written to
+/// data.g and data.H (cleared first; num_variables: 4 on running stages, 2 on the terminal one).
+double evaluateStageCosts(const std::vector<CostPtr>& terms, const Robot& robot, RobotData& robot_data,
+                          const StagePoint& x, double scale, int num_variables, StageKKTData& data);
 
 /// Stage i < N: ID and its derivatives, cost value/gradient/Hessian, KKT residuals (2), (4), (9)–(11),
 /// and the condensed Hessian (21) and gradient (22) written into the LQ stage together with b_i of (18).
