@@ -39,6 +39,11 @@ add_library(kido STATIC
   src/robot/robot.cpp
   src/robot/robot_dynamics.cpp
   src/robot/robot_kinematics.cpp
+  src/robot/robot_srdf.cpp
+  src/robot/frame_lookup.cpp
+  src/robot/contact_set.cpp
+  src/robot/contact_dynamics.cpp
+  src/robot/contact_kinematics.cpp
   src/ocp/cost.cpp
   src/ocp/state_costs.cpp
   src/ocp/frame_costs.cpp

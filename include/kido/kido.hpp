@@ -7,6 +7,8 @@
 #include "kido/ocp/problem.hpp"
 #include "kido/ocp/state_costs.hpp"
 #include "kido/riccati/riccati.hpp"
+#include "kido/robot/contact.hpp"
+#include "kido/robot/contact_kinematics.hpp"
 #include "kido/robot/robot.hpp"
 #include "kido/solver/solution.hpp"
 #include "kido/solver/solver.hpp"
