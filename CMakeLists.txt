@@ -50,6 +50,8 @@ add_library(kido STATIC
   src/solver/solver.cpp
   src/solver/iteration_log.cpp
   src/riccati/riccati.cpp
+  src/riccati/constrained_riccati.cpp
+  src/riccati/constrained_riccati_step.cpp
   src/solver/dense_newton.cpp
   src/build_info.cpp)
 add_library(kido::kido ALIAS kido)
