@@ -49,7 +49,11 @@ add_library(kido STATIC
   src/ocp/frame_costs.cpp
   src/ocp/problem.cpp
   src/ocp/constraint.cpp
+  src/ocp/contact.cpp
+  src/ocp/contact_constraints.cpp
+  src/ocp/legged_costs.cpp
   src/solver/stage_kkt.cpp
+  src/solver/contact_stage.cpp
   src/solver/stage_inequalities.cpp
   src/solver/solution.cpp
   src/solver/solver.cpp

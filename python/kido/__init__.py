@@ -20,7 +20,9 @@ from ._kido import (
     AccelerationLimits,
     AffineInequality,
     BoxConstraint,
+    CenterOfMassCost,
     ConfigurationCost,
+    ContactForceCost,
     CostTerm,
     FrameCost,
     FramePlacementCost,
@@ -40,7 +42,7 @@ from ._kido import (
     VelocityLimits,
     simd_instruction_set,
 )
-from . import paper, robots
+from . import legged, paper, robots
 from ._paths import cmake_prefix_path
 
 __version__ = "0.1.0"
@@ -50,7 +52,9 @@ __all__ = [
     "AccelerationLimits",
     "AffineInequality",
     "BoxConstraint",
+    "CenterOfMassCost",
     "ConfigurationCost",
+    "ContactForceCost",
     "CostTerm",
     "FrameCost",
     "FramePlacementCost",
@@ -69,6 +73,7 @@ __all__ = [
     "VelocityCost",
     "VelocityLimits",
     "cmake_prefix_path",
+    "legged",
     "paper",
     "robots",
     "simd_instruction_set",

@@ -139,6 +139,29 @@ void Solver::rebuildContactPath() {
   }
 }
 
+void Solver::initializeContactForces() {
+  // The weight split evenly over the active contacts, along each contact's normal: a start inside the
+  // friction cones (f = 0 would sit on their apex), and close to the solution of a standing robot.
+  const pinocchio::Model& model = problem_->robot().model();
+  double mass = 0;
+  for (const auto& inertia : model.inertias) mass += inertia.mass();
+  const double g = model.gravity.linear().norm();
+  const ContactSchedule& contacts = problem_->contacts();
+  for (int i = 0; i < problem_->numStages(); ++i) {
+    const auto& active = contacts.activeContacts(i);
+    if (active.empty()) continue;
+    const double share = mass * g / static_cast<double>(active.size());
+    for (int k : active) {
+      const ContactDeclaration& c = contacts.contact(k);
+      const int o = contacts.forceOffset(i, k);
+      if (c.type == ContactType::Point3D)
+        solution_.f[i].segment<3>(o) = share * c.reference.rotation().col(2);
+      else
+        solution_.f[i][o + 2] = share;  // the sole's normal is its frame's z axis
+    }
+  }
+}
+
 void Solver::resizeContactVariables(Solution& x) const {
   // Keep a warm start where a stage's sizes did not change; zeros where its contacts did.
   for (int i = 0; i < problem_->numStages(); ++i) {
@@ -165,6 +188,7 @@ void Solver::initializeFromInitialState() {
     solution_.f[i].setZero();
     solution_.mu[i].setZero();
   }
+  if (contact_path_) initializeContactForces();
   initializeSlacks();
 }
 

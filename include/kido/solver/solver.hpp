@@ -137,6 +137,7 @@ class Solver {
   void evaluateAt(const Solution& s, bool exact_hessian);
   void rebuildContactPath();
   void resizeContactVariables(Solution& s) const;
+  void initializeContactForces();
   bool computeContactDirection();
   bool gaussNewtonDirection();  // fallback of the exact Hessian: re-linearise without β^T ∇²ID
   bool contractsSlowly(const std::vector<IterationStats>& history) const;
