@@ -61,17 +61,17 @@ def plot(results, problem, out_prefix):
     print(f"plot written to {path}")
 
 
-def render(robot_name, q, out_prefix):
-    try:
-        from kido import mujoco_sim
-    except ImportError as e:  # the MuJoCo bridge is optional
-        print(f"render skipped: {e}")
-        return
+def render(robot, robot_name, frames, q, out_prefix):
+    """The final posture, rendered offscreen by MuJoCo from the same URDF."""
+    from kido import mujoco_render, mujoco_sim
+
     path = out_prefix + "_final.png"
+    mj_model = mujoco_sim.build_mujoco_model(kido.robots.urdf_path(robot_name), floating_base=True, foot_frames=frames)
+    sim = mujoco_sim.MujocoSim(robot.model, mj_model)
     try:
-        mujoco_sim.render_robot(robot_name, q, path)
+        mujoco_render.render(sim, q, path)
         print(f"picture written to {path}")
-    except RuntimeError as e:
+    except RuntimeError as e:  # no OpenGL backend: the message says how to get one
         print(f"render skipped: {e}")
 
 
@@ -100,7 +100,7 @@ def main() -> int:
         )
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     plot(results, problem, args.out)
-    render(args.robot, results["pitched"][0].q[-1], args.out)
+    render(robot, args.robot, contacts[0], results["pitched"][0].q[-1], args.out)
     return 0 if ok else 1
 
 

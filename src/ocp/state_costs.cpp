@@ -63,7 +63,8 @@ void TangentCost::residual(CostData& data, const Robot&, RobotData&, const Stage
       data.r.noalias() = x.u - reference_;
       break;
     case StageVariable::q:
-      break;  // not constructible: configurations go through ConfigurationCost
+    case StageVariable::f:
+      break;  // not constructible: configurations go through ConfigurationCost, forces ContactForceCost
   }
 }
 
