@@ -16,8 +16,9 @@ int maxOver(const std::vector<ConstrainedStageSize>& sizes, int (*f)(const Const
   return best;
 }
 
-void require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("ConstrainedRiccati: " + what);
+// A C string: the message is built only when it is thrown (backward() checks sizes on every call).
+void require(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(std::string("ConstrainedRiccati: ") + what);
 }
 
 bool hasSize(const Eigen::MatrixXd& M, int rows, int cols) { return M.rows() == rows && M.cols() == cols; }

@@ -42,6 +42,7 @@ kido_add_test(test_constraints)
 kido_add_test(test_newton_direction)
 kido_add_test(test_solver)
 kido_add_test(test_allocation)
+kido_add_test(test_constrained_riccati)
 
 # The C++ example: the paper's Fig. 2 reaching problem; exits 0 on convergence.
 add_executable(arm_reaching ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/cpp/arm_reaching.cpp)

@@ -12,14 +12,18 @@
 //    The count does not depend on the number of iterations, so no iteration allocates.
 //  - An MPC loop (Problem::setInitialState + solve() with max_iterations = 1 per control period): the same
 //    two result buffers per period, nothing else; setInitialState + evaluate + computeDirection: zero.
+//  - ConstrainedRiccati::backward() + forward() (floating base, contacts switching), from the first call
+//    after construction, by either factorisation, and when a stage fails: zero.
 
 #include <malloc.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
+#include <limits>
 #include <new>
 
+#include "constrained_lq_testing.hpp"
 #include "kido/ocp/constraint.hpp"
 #include "test_common.hpp"
 
@@ -360,4 +364,39 @@ TEST(Allocation, InteriorPointIterationsAllocateNothing) {
   ASSERT_TRUE(r.converged()) << r.reason << " after " << r.iterations;
   EXPECT_GT(r.barrier, 0);
   expectOnlyResultAllocations(a, r, options);
+}
+
+// The constrained Riccati recursion sizes every workspace (one LU per distinct stage KKT size) at
+// construction.
+TEST(Allocation, ConstrainedRiccatiAllocatesNothing) {
+  for (int variant = 0; variant < 4; ++variant) {
+    const bool zero_force_cost = variant % 2 == 1;  // the LU route on the stages with forces
+    const bool always_lu = variant >= 2;
+    SCOPED_TRACE(std::string(zero_force_cost ? "zero force cost" : "SPD") + (always_lu ? ", always LU" : ""));
+    Rng rng(10);
+    kido_test::LQSpec spec;
+    spec.n = 18;
+    spec.nb = 6;
+    spec.sizes = kido_test::cycleSizes({{12, 18}, {6, 12}, {0, 0}, {0, 6}, {3, 9}}, 20);
+    spec.singular_force_cost = zero_force_cost;
+    const kido_test::RandomLQ lq = kido_test::randomLQ(spec, rng);
+    kido::ConstrainedRiccatiOptions options;
+    if (always_lu) options.factorization = kido::StageFactorization::kkt_lu;
+    kido::ConstrainedRiccati riccati = kido_test::makeSolver(lq, options);
+    int failed = 0;
+    const Allocations a = countAllocations([&] {
+      for (int k = 0; k < 3; ++k) {
+        failed += riccati.backward() != -1;
+        riccati.forward(lq.x0);
+      }
+    });
+    EXPECT_EQ(failed, 0);
+    EXPECT_EQ(a.count, 0) << a;
+    // A failing stage (NaN) is reported without allocating either.
+    riccati.stage(7).h[0] = std::numeric_limits<double>::quiet_NaN();
+    int failing = -1;
+    const Allocations b = countAllocations([&] { failing = riccati.backward(); });
+    EXPECT_EQ(failing, 7);
+    EXPECT_EQ(b.count, 0) << b;
+  }
 }
