@@ -12,7 +12,7 @@ nanobind_add_module(_kido NB_STATIC
   bind_robot.cpp
   pinocchio_interop.cpp
   bind_ocp.cpp
-  bind_contacts.cpp
+  bind_contact_problem.cpp
   bind_solver.cpp)
 target_link_libraries(_kido PRIVATE kido::kido Boost::python)
 # The wheel places pinocchio's and boost's libraries in site-packages/cmeel.prefix/lib.

@@ -80,7 +80,7 @@ void bindConstraints(nb::module_& m) {
 
 }  // namespace
 
-void bindContacts(nb::module_& m, nb::class_<Problem>& problem);
+void bindContactProblem(nb::module_& m, nb::class_<Problem>& problem);
 
 void bindOcp(nb::module_& m) {
   bindConstraints(m);
@@ -225,7 +225,7 @@ void bindOcp(nb::module_& m) {
           },
           "stage"_a)
       .def_prop_ro("num_terminal_costs", [](const Problem& p) { return p.terminalCosts().size(); });
-  bindContacts(m, problem);
+  bindContactProblem(m, problem);
 }
 
 }  // namespace kido::python

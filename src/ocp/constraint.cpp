@@ -101,9 +101,9 @@ BoxConstraint::BoxConstraint(std::string name, const Robot& robot, StageVariable
   lower_ = lo;
   upper_ = up;
   for (int j = 0; j < nv(); ++j)
-    if (std::isfinite(upper[j])) upper_index_.push_back(j);
+    if (std::isfinite(upper_[j])) upper_index_.push_back(j);
   for (int j = 0; j < nv(); ++j)
-    if (std::isfinite(lower[j])) lower_index_.push_back(j);
+    if (std::isfinite(lower_[j])) lower_index_.push_back(j);
 }
 
 void BoxConstraint::setBounds(const Vector& lower_given, const Vector& upper_given) {

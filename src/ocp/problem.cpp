@@ -126,7 +126,8 @@ bool Problem::hasInequalities() const {
 
 void Problem::setInitialState(const Vector& q0, const Vector& v0) {
   // Called every MPC period: build the checks' message strings (heap) only when a check fails.
-  if (q0.size() != robot_->nq() || !q0.allFinite())
+  if (q0.size() != robot_->nq() || !q0.allFinite() ||
+      robot_->quaternionNormError(q0) > Robot::kQuaternionNormTolerance)
     robot_->checkConfiguration(q0, "initial configuration q0");
   if (v0.size() != robot_->nv() || !v0.allFinite()) robot_->checkTangent(v0, "initial velocity v0");
   q0_ = q0;
@@ -144,7 +145,11 @@ int Problem::addContact(const std::string& frame, ContactType type, const Vector
   robot_->checkConfiguration(q, "configuration of contact '" + frame + "'");
   RobotData data = robot_->createData();
   robot_->framesForwardKinematics(data, q);
-  return addContact(frame, type, data.pin.oMf[robot_->frameId(frame)]);
+  pinocchio::SE3 reference = data.pin.oMf[robot_->frameId(frame)];
+  // A point contact holds a position; its reference rotation is the contact surface's frame (the friction
+  // cone's normal is its z axis), not the foot frame's orientation: horizontal ground.
+  if (type == ContactType::Point3D) reference.rotation().setIdentity();
+  return addContact(frame, type, reference);
 }
 
 void Problem::setContactReference(int contact, const pinocchio::SE3& reference) {

@@ -157,6 +157,12 @@ void Robot::setLimits() {
   upper_velocity_limit_ = m.upperVelocityLimit;
   lower_effort_limit_ = m.lowerEffortLimit;
   upper_effort_limit_ = m.upperEffortLimit;
+  // pinocchio 4.0's URDF parser stores the URDF's single velocity and effort values in both the lower and
+  // the upper vectors (measured: lower = upper = +2.175 on the Panda): a URDF limit is symmetric, so a
+  // positive lower bound is read as its magnitude.
+  for (Vector* lower : {&lower_velocity_limit_, &lower_effort_limit_})
+    for (Eigen::Index j = 0; j < lower->size(); ++j)
+      if ((*lower)[j] > 0) (*lower)[j] = -(*lower)[j];
   if (!floating_base_) return;
   const double inf = std::numeric_limits<double>::infinity();
   lower_position_limit_.head(7).setConstant(-inf);

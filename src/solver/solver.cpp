@@ -66,6 +66,8 @@ void SolverOptions::check() const {
   if (!(barrier_decrease > 0 && barrier_decrease < 1)) fail("barrier_decrease must be in (0, 1)");
   if (!(barrier_superlinear > 1 && barrier_superlinear < 2)) fail("barrier_superlinear must be in (1, 2)");
   if (!(fraction_to_boundary > 0 && fraction_to_boundary < 1)) fail("fraction_to_boundary must be in (0, 1)");
+  if (!(contact_regularization >= 0) || !std::isfinite(contact_regularization))
+    fail("contact_regularization must be finite and >= 0");
 }
 
 Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
@@ -318,6 +320,7 @@ bool Solver::computeDirection() {
 }
 
 bool Solver::computeContactDirection() {
+  contact_riccati_->options().dual_regularization = options_.contact_regularization;
   const int failed_stage = contact_riccati_->backward();
   if (failed_stage >= 0) {
     char msg[160];

@@ -24,6 +24,7 @@
 #include <new>
 
 #include "constrained_lq_testing.hpp"
+#include "legged_common.hpp"
 #include "kido/ocp/constraint.hpp"
 #include "test_common.hpp"
 
@@ -399,4 +400,27 @@ TEST(Allocation, ConstrainedRiccatiAllocatesNothing) {
     EXPECT_EQ(failing, 7);
     EXPECT_EQ(b.count, 0) << b;
   }
+}
+
+// The floating-base iteration of the contact path (ANYmal, 4 point contacts, friction cones, joint limits):
+// evaluate() + computeDirection() allocate nothing from the first call on, and solve() only its result.
+TEST(Allocation, FloatingBaseIterationAllocatesNothing) {
+  const auto problem = kido_test::makeLeggedProblem(kido_test::anymal(), kido_test::anymalFeet(),
+                                                    kido::ContactType::Point3D, kido_test::LeggedSpec(),
+                                                    Vector::Constant(3, 0.02));
+  SolverOptions options;
+  Solver solver(problem, options);
+  bool ok = true;
+  const Allocations first = countAllocations([&] {
+    for (int k = 0; k < 3; ++k) {
+      solver.evaluate();
+      ok = ok && solver.computeDirection();
+    }
+  });
+  EXPECT_TRUE(ok) << solver.reason();
+  EXPECT_EQ(first.count, 0) << first;
+  SolverResult r;
+  const Allocations a = countAllocations([&] { r = solver.solve(); });
+  ASSERT_TRUE(r.converged()) << r.reason << " after " << r.iterations;
+  expectOnlyResultAllocations(a, r, options);
 }

@@ -97,7 +97,9 @@ TEST(ContactNewtonDirection, RiccatiMatchesDenseNewtonSystem) {
     SCOPED_TRACE(c.label);
     Rng rng(++seed);
     const auto problem = makeLeggedProblem(c.robot, c.feet, c.type, c.spec, Vector::Zero(3));
-    Solver solver(problem);
+    kido::SolverOptions options;
+    options.contact_regularization = 0;  // the exact Newton step (δ > 0 perturbs it by δ|μ|)
+    Solver solver(problem, options);
     ASSERT_TRUE(solver.usesContactPath());
     solver.setInitialGuess(randomLeggedIterate(solver, rng));
     const double kkt = solver.evaluate();
@@ -139,8 +141,12 @@ TEST(ContactSolver, ConvergedPostureIsConsistentWithPinocchio) {
     LeggedSpec spec = c.spec;
     spec.N = 20;
     spec.T = 1.0;
-    const auto problem = makeLeggedProblem(c.robot, c.feet, c.type, spec, Eigen::Vector3d(0.04, -0.02, -0.03));
-    Solver solver(problem);
+    Vector shift(3);
+    shift << 0.04, -0.02, -0.03;
+    const auto problem = makeLeggedProblem(c.robot, c.feet, c.type, spec, shift);
+    kido::SolverOptions options;
+    options.verbose = std::getenv("KIDO_TEST_VERBOSE") != nullptr;
+    Solver solver(problem, options);
     const kido::SolverResult r = solver.solve();
     ASSERT_TRUE(r.converged()) << r.reason << " after " << r.iterations << " iterations, KKT " << r.kkt_error;
     EXPECT_LE(r.kkt_error, 1e-8);

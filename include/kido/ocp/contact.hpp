@@ -21,8 +21,10 @@ struct ContactDeclaration {
   std::string frame_name;
   pinocchio::FrameIndex frame = 0;
   ContactType type = ContactType::Point3D;
-  /// Where the contact holds: Point3D uses the translation (world position of the frame origin), Surface6D
-  /// the whole placement of the frame in the world.
+  /// Where the contact holds: Point3D uses the translation (world position of the frame origin) and takes
+  /// the rotation as the contact surface's frame (its z axis is the friction cone's normal; identity for
+  /// horizontal ground, which Problem::addContact(frame, type, q) sets); Surface6D uses the whole placement
+  /// of the frame in the world.
   pinocchio::SE3 reference = pinocchio::SE3::Identity();
   double friction = 0;  ///< μ of the friction cone (0: no cone, see Problem::setFrictionCoefficient)
   double cop_half_length_x = 0, cop_half_length_y = 0;  ///< Surface6D: CoP rectangle (0: no limit)

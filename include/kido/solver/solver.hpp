@@ -51,6 +51,12 @@ struct SolverOptions {
   double barrier_decrease = 0.2;     ///< κ_μ of ε ← max(ε_min, min(κ_μ ε, ε^θ)), ε_min = kkt_tolerance / 10
   double barrier_superlinear = 1.5;  ///< θ
   double fraction_to_boundary = 0.995;  ///< τ: s and ν keep at least (1 - τ) of their value per step
+
+  // --- contact path (floating base, contacts) --------------------------------------------------
+  /// δ of the -δI block of each stage's KKT system [[Q_ww, D̃ᵀ], [D̃, -δI]]: keeps the Riccati step defined
+  /// when contact Jacobians lose rank. The step then solves D̃ Δz + d = δ μ (an inexact Newton step; the
+  /// KKT error is always evaluated exactly). 0 gives the exact Newton step.
+  double contact_regularization = 1e-9;
   /// Throws std::invalid_argument on out-of-range values.
   void check() const;
 };

@@ -42,7 +42,7 @@ int addContact(Problem& p, const std::string& frame, const std::string& type, nb
 
 }  // namespace
 
-void bindContacts(nb::module_& m, nb::class_<Problem>& problem) {
+void bindContactProblem(nb::module_& m, nb::class_<Problem>& problem) {
   problem
       .def("add_contact", &addContact, "frame"_a, "type"_a = "point", "reference"_a = nb::none(),
            "q"_a = nb::none(),
