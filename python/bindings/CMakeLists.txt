@@ -10,6 +10,7 @@ find_package(boost_python 1.90.0 EXACT CONFIG REQUIRED)
 nanobind_add_module(_kido NB_STATIC
   module.cpp
   bind_robot.cpp
+  bind_contacts.cpp
   pinocchio_interop.cpp
   bind_ocp.cpp
   bind_solver.cpp)

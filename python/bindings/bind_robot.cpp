@@ -40,17 +40,22 @@ void bindRobot(nb::module_& m) {
           "locked_configuration (the neutral configuration by default).")
       .def_static(
           "from_urdf",
-          [](const std::string& path, const std::vector<std::string>& locked,
-             const std::optional<Vector>& q) { return Robot::fromUrdfFile(path, locked, optionalVector(q)); },
+          [](const std::string& path, const std::vector<std::string>& locked, const std::optional<Vector>& q,
+             bool floating_base) {
+            return Robot::fromUrdfFile(path, locked, optionalVector(q), floating_base);
+          },
           "path"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
-          "Parses a URDF file (fixed base).")
+          "floating_base"_a = false,
+          "Parses a URDF file; floating_base=True adds a free-flyer root joint (q = position, quaternion\n"
+          "x y z w, joints), as example-robot-data does for legged robots.")
       .def_static(
           "from_urdf_string",
-          [](const std::string& xml, const std::vector<std::string>& locked, const std::optional<Vector>& q) {
-            return Robot::fromUrdfString(xml, locked, optionalVector(q));
+          [](const std::string& xml, const std::vector<std::string>& locked, const std::optional<Vector>& q,
+             bool floating_base) {
+            return Robot::fromUrdfString(xml, locked, optionalVector(q), floating_base);
           },
           "xml"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
-          "Parses a URDF given as an XML string (fixed base).")
+          "floating_base"_a = false, "Parses a URDF given as an XML string (see from_urdf).")
       .def(
           "with_locked_joints",
           [](const Robot& r, const std::vector<std::string>& joints, const std::optional<Vector>& q) {
@@ -62,8 +67,35 @@ void bindRobot(nb::module_& m) {
       .def_prop_ro("name", &Robot::name)
       .def_prop_ro("joint_names", &Robot::jointNames)
       .def_prop_ro("frame_names", &Robot::frameNames)
-      .def_prop_ro("lower_position_limit", &Robot::lowerPositionLimit)
-      .def_prop_ro("upper_position_limit", &Robot::upperPositionLimit)
+      .def_prop_ro("has_floating_base", &Robot::hasFloatingBase, "True with a free-flyer root joint.")
+      .def_prop_ro("num_passive_joints", &Robot::numPassiveJoints,
+                   "Unactuated velocity entries: 6 with a floating base (the first 6 of v and u), else 0.")
+      .def_prop_ro("num_actuated_joints", &Robot::numActuatedJoints, "nv - num_passive_joints.")
+      .def_prop_ro("actuated_velocity_indices", &Robot::actuatedVelocityIndices)
+      .def_prop_ro("reference_configuration_names", &Robot::referenceConfigurationNames,
+                   "Names of the model's reference configurations (from an SRDF), sorted.")
+      .def("reference_configuration", &Robot::referenceConfiguration, "name"_a,
+           "A named reference configuration (e.g. 'standing', 'half_sitting'), normalised.")
+      .def("load_reference_configurations", &Robot::loadReferenceConfigurations, "srdf_path"_a,
+           "Adds the SRDF's group states as reference configurations.")
+      // Limits: copies; a floating base's entries are -inf/+inf (unbounded base, zero base torque by
+      // equality).
+      .def_prop_ro("lower_position_limit", [](const Robot& r) { return Vector(r.lowerPositionLimit()); })
+      .def_prop_ro("upper_position_limit", [](const Robot& r) { return Vector(r.upperPositionLimit()); })
+      .def_prop_ro("lower_velocity_limit", [](const Robot& r) { return Vector(r.lowerVelocityLimit()); })
+      .def_prop_ro("upper_velocity_limit", [](const Robot& r) { return Vector(r.upperVelocityLimit()); })
+      .def_prop_ro("lower_effort_limit", [](const Robot& r) { return Vector(r.lowerEffortLimit()); })
+      .def_prop_ro("upper_effort_limit", [](const Robot& r) { return Vector(r.upperEffortLimit()); })
+      .def(
+          "normalize",
+          [](const Robot& r, const Vector& q) {
+            if (q.size() != r.nq()) r.checkConfiguration(q, "normalize(q)");
+            return r.normalize(q);
+          },
+          "q"_a, "q with unit quaternions (and unit complex numbers of continuous joints).")
+      .def(
+          "check_configuration", [](const Robot& r, const Vector& q) { r.checkConfiguration(q, "q"); }, "q"_a,
+          "Raises ValueError unless q has size nq, finite entries and unit quaternions (1e-6).")
       .def_prop_ro(
           "model", [](const Robot& r) { return modelToPython(r.model()); },
           "A copy of the underlying model as a pinocchio.Model.")
@@ -145,6 +177,24 @@ void bindRobot(nb::module_& m) {
             return Eigen::Matrix4d(data.pin.oMf[id].toHomogeneousMatrix());
           },
           "q"_a, "frame"_a, "World placement of a frame as a 4x4 homogeneous matrix.")
+      .def(
+          "center_of_mass",
+          [](const Robot& r, const Vector& q) {
+            r.checkConfiguration(q, "center_of_mass(q)");
+            RobotData data = r.createData();
+            return Eigen::Vector3d(r.centerOfMass(data, q));
+          },
+          "q"_a, "Centre of mass in the world.")
+      .def(
+          "center_of_mass_jacobian",
+          [](const Robot& r, const Vector& q) {
+            r.checkConfiguration(q, "center_of_mass_jacobian(q)");
+            RobotData data = r.createData();
+            Matrix J(3, r.nv());
+            r.centerOfMassJacobian(data, q, J);
+            return J;
+          },
+          "q"_a, "3 x nv Jacobian of the centre of mass (world axes, tangent-space derivative).")
       .def("__repr__", [](const Robot& r) {
         return "kido.Robot('" + r.name() + "', nq=" + std::to_string(r.nq()) +
                ", nv=" + std::to_string(r.nv()) + ")";

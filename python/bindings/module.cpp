@@ -8,6 +8,7 @@ namespace nb = nanobind;
 
 namespace kido::python {
 void bindRobot(nb::module_& m);
+void bindContacts(nb::module_& m);
 void bindOcp(nb::module_& m);
 void bindSolver(nb::module_& m);
 }  // namespace kido::python
@@ -15,6 +16,7 @@ void bindSolver(nb::module_& m);
 NB_MODULE(_kido, m) {
   m.doc() = "kido: inverse-dynamics based optimal control for rigid-body robots (C++ core)";
   kido::python::bindRobot(m);
+  kido::python::bindContacts(m);
   kido::python::bindOcp(m);
   kido::python::bindSolver(m);
   m.def(

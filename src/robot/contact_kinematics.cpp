@@ -4,6 +4,8 @@
 // Derivatives come from pinocchio's LOCAL frame derivatives (getFrameAccelerationDerivatives), exact for a
 // frame rigidly attached to its joint. Point3D quantities are the LOCAL ones rotated to world axes, x_w =
 // R(q) x_l with R = oR_f; since R(q ⊕ w) ≈ R (I + [J_ang w]×), d(R x_l)/dq = R (dx_l/dq - [x_l]× J_ang).
+#include "kido/robot/contact_kinematics.hpp"
+
 #include <pinocchio/algorithm/frames-derivatives.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/kinematics-derivatives.hpp>
@@ -11,8 +13,6 @@
 #include <pinocchio/spatial/explog.hpp>
 #include <sstream>
 #include <stdexcept>
-
-#include "kido/robot/contact_kinematics.hpp"
 
 namespace kido {
 
@@ -43,8 +43,8 @@ void residualRows(const ContactSet::Item& c, const pinocchio::Data& d, const Bau
     r.segment<3>(c.offset) = oMf.rotation() * (classical + g.k_v * vel.linear()) +
                              g.k_p * (oMf.translation() - c.reference.translation());
   } else {
-    r.segment<6>(c.offset) = acc.toVector() + g.k_v * vel.toVector() +
-                             g.k_p * pinocchio::log6(c.reference.actInv(oMf)).toVector();
+    r.segment<6>(c.offset) =
+        acc.toVector() + g.k_v * vel.toVector() + g.k_p * pinocchio::log6(c.reference.actInv(oMf)).toVector();
   }
 }
 
@@ -81,8 +81,8 @@ void contactResidualDerivatives(const Robot& robot, RobotData& data, const Conta
     w.a_dq.setZero();
     w.a_dv.setZero();
     w.a_da.setZero();
-    pinocchio::getFrameAccelerationDerivatives(model, d, c.joint, c.placement, pinocchio::LOCAL, w.v_dq, w.a_dq,
-                                               w.a_dv, w.a_da);
+    pinocchio::getFrameAccelerationDerivatives(model, d, c.joint, c.placement, pinocchio::LOCAL, w.v_dq,
+                                               w.a_dq, w.a_dv, w.a_da);
     const auto& J = w.a_da;  // d(acc)/da = d(vel)/dv = the LOCAL frame Jacobian
     auto r_q = dr.block(c.offset, 0, c.dim, n);
     auto r_v = dr.block(c.offset, n, c.dim, n);
@@ -145,7 +145,8 @@ void contactVelocity(const Robot& robot, const RobotData& data, const ContactSet
                                      .linear();
     else
       out.segment<6>(c.offset) =
-          pinocchio::getFrameVelocity(robot.model(), data.pin, c.joint, c.placement, pinocchio::LOCAL).toVector();
+          pinocchio::getFrameVelocity(robot.model(), data.pin, c.joint, c.placement, pinocchio::LOCAL)
+              .toVector();
   }
 }
 

@@ -35,7 +35,8 @@ ContactSet::ContactSet(const Robot& robot, const std::vector<Contact>& contacts)
 }
 
 void ContactSet::setReference(int k, const pinocchio::SE3& oMref) {
-  if (k < 0 || k >= size()) throw std::out_of_range("ContactSet::setReference: no contact " + std::to_string(k));
+  if (k < 0 || k >= size())
+    throw std::out_of_range("ContactSet::setReference: no contact " + std::to_string(k));
   items_[static_cast<std::size_t>(k)].reference = oMref;
 }
 
@@ -45,7 +46,8 @@ void ContactSet::setReferencePosition(int k, const Eigen::Vector3d& p_ref) {
   items_[static_cast<std::size_t>(k)].reference.translation() = p_ref;
 }
 
-void ContactSet::setReferencesFromConfiguration(const Robot& robot, RobotData& data, const ConstVectorRef& q) {
+void ContactSet::setReferencesFromConfiguration(const Robot& robot, RobotData& data,
+                                                const ConstVectorRef& q) {
   checkRobot(robot, "ContactSet::setReferencesFromConfiguration");
   robot.checkConfiguration(q, "ContactSet::setReferencesFromConfiguration(q)");
   robot.framesForwardKinematics(data, q);
@@ -56,8 +58,8 @@ void ContactSet::checkRobot(const Robot& robot, const char* what) const {
   if (nv_ < 0 || (nv_ == robot.nv() && nframes_ == static_cast<int>(robot.model().nframes))) return;
   std::ostringstream msg;
   msg << what << ": this ContactSet was built for a robot with nv = " << nv_ << " and " << nframes_
-      << " frames, not for '" << robot.name() << "' (nv = " << robot.nv() << ", "
-      << robot.model().nframes << " frames)";
+      << " frames, not for '" << robot.name() << "' (nv = " << robot.nv() << ", " << robot.model().nframes
+      << " frames)";
   throw std::invalid_argument(msg.str());
 }
 

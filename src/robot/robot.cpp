@@ -138,7 +138,8 @@ Robot::Robot(const pinocchio::Model& model) {
   model_ = std::make_shared<const pinocchio::Model>(model);
   euclidean_tangent_ = differenceHasIdentityJacobians(*model_);
   vector_space_ = euclidean_tangent_ && model_->nq == model_->nv;
-  euclidean_joint_tangent_ = floating_base_ ? jointsAfterBaseHaveIdentityJacobians(*model_) : euclidean_tangent_;
+  euclidean_joint_tangent_ =
+      floating_base_ ? jointsAfterBaseHaveIdentityJacobians(*model_) : euclidean_tangent_;
   base_then_vector_space_ = floating_base_ && euclidean_joint_tangent_ && model_->nq - 7 == model_->nv - 6;
   for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(model_->njoints); ++j) {
     const auto& joint = model_->joints[j];
@@ -196,7 +197,8 @@ std::vector<int> Robot::actuatedVelocityIndices() const {
 
 double Robot::quaternionNormError(const ConstVectorRef& q) const {
   double worst = 0;
-  for (const auto& block : quaternions_) worst = std::max(worst, std::abs(q.segment<4>(block.idx_q).norm() - 1));
+  for (const auto& block : quaternions_)
+    worst = std::max(worst, std::abs(q.segment<4>(block.idx_q).norm() - 1));
   return worst;
 }
 

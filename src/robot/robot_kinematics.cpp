@@ -5,7 +5,6 @@
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
-
 #include <stdexcept>
 
 #include "kido/robot/robot.hpp"

@@ -28,11 +28,18 @@ if(NOT EXISTS "${KIDO_TEST_URDF}")
   message(FATAL_ERROR "KIDO_TEST_URDF='${KIDO_TEST_URDF}' does not exist; pass -DKIDO_TEST_URDF=/path/to/panda.urdf")
 endif()
 message(STATUS "kido tests: Panda URDF ${KIDO_TEST_URDF}")
+# example-robot-data's robots/ folder (ANYmal, Talos for the floating-base and contact tests).
+get_filename_component(_kido_default_robots "${KIDO_TEST_URDF}/../../.." ABSOLUTE)
+set(KIDO_TEST_ROBOTS_DIR "${_kido_default_robots}" CACHE PATH "example-robot-data robots/ folder used by the tests")
+if(NOT EXISTS "${KIDO_TEST_ROBOTS_DIR}/anymal_b_simple_description/robots/anymal.urdf")
+  message(FATAL_ERROR "KIDO_TEST_ROBOTS_DIR='${KIDO_TEST_ROBOTS_DIR}' has no anymal_b_simple_description; pass -DKIDO_TEST_ROBOTS_DIR=.../example-robot-data/robots")
+endif()
 
 function(kido_add_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE kido::kido GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE KIDO_TEST_URDF="${KIDO_TEST_URDF}")
+  target_compile_definitions(${name} PRIVATE KIDO_TEST_URDF="${KIDO_TEST_URDF}"
+                                              KIDO_TEST_ROBOTS_DIR="${KIDO_TEST_ROBOTS_DIR}")
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endfunction()
@@ -42,6 +49,8 @@ kido_add_test(test_constraints)
 kido_add_test(test_newton_direction)
 kido_add_test(test_solver)
 kido_add_test(test_allocation)
+kido_add_test(test_floating_base)
+kido_add_test(test_contact_kinematics)
 
 # The C++ example: the paper's Fig. 2 reaching problem; exits 0 on convergence.
 add_executable(arm_reaching ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/cpp/arm_reaching.cpp)

@@ -12,6 +12,9 @@
 //    The count does not depend on the number of iterations, so no iteration allocates.
 //  - An MPC loop (Problem::setInitialState + solve() with max_iterations = 1 per control period): the same
 //    two result buffers per period, nothing else; setInitialState + evaluate + computeDirection: zero.
+//  - The robot-level contact algorithms a contact stage calls per iteration (inverse dynamics with contact
+//    forces and its derivatives, the Baumgarte residual and its Jacobians, the free-flyer's manifold
+//    operations and base blocks, the CoM Jacobian), on ANYmal, Talos and the Panda: zero.
 
 #include <malloc.h>
 
@@ -21,6 +24,7 @@
 #include <new>
 
 #include "kido/ocp/constraint.hpp"
+#include "legged_test_robots.hpp"
 #include "test_common.hpp"
 
 extern "C" {
@@ -360,4 +364,45 @@ TEST(Allocation, InteriorPointIterationsAllocateNothing) {
   ASSERT_TRUE(r.converged()) << r.reason << " after " << r.iterations;
   EXPECT_GT(r.barrier, 0);
   expectOnlyResultAllocations(a, r, options);
+}
+
+TEST(Allocation, ContactAlgorithmsAllocateNothing) {
+  for (const auto& tc : kido_test::contactCases()) {
+    const kido::Robot& robot = *tc.robot;
+    const int n = robot.nv();
+    kido::ContactSet contacts(robot, tc.contacts);
+    const int nf = contacts.dimension();
+    kido_test::Rng rng(31);
+    const Vector q = kido_test::randomManifoldConfiguration(robot, rng);
+    const Vector q1 = kido_test::randomManifoldConfiguration(robot, rng);
+    const Vector v = kido_test::uniform(rng, n, -1, 1), a = kido_test::uniform(rng, n, -1, 1);
+    const Vector f = kido_test::uniform(rng, nf, -50, 50);
+    const kido::BaumgarteGains gains{100.0, 20.0};
+    kido::RobotData data = robot.createData();
+    Matrix dID = Matrix::Zero(n, 3 * n + nf), dr(nf, 3 * n), Jcom(3, n), d1(n, n), d0(n, n);
+    Vector r(nf), dq(n), q_out(robot.nq());
+    kido::Matrix6 b1, b0;
+    double norm_error = 0;
+    const auto iteration = [&] {
+      kido::inverseDynamics(robot, data, contacts, q, v, a, f);
+      kido::inverseDynamicsDerivatives(robot, data, contacts, q, v, a, f, dID);
+      kido::contactResidual(robot, data, contacts, gains, q, v, a, r);
+      kido::contactResidualDerivatives(robot, data, contacts, gains, q, v, a, r, dr);
+      robot.subtract(q1, q, dq);
+      robot.integrate(q, v, q_out);
+      robot.subtractJacobians(q1, q, d1, d0);
+      if (robot.hasFloatingBase()) {
+        robot.subtractJacobiansBase(q1, q, b1, b0);
+        robot.integrateJacobiansBase(q, v, b1, b0);
+      }
+      robot.centerOfMassJacobian(data, q, Jcom);
+      norm_error += robot.quaternionNormError(q);
+    };
+    iteration();
+    const Allocations counted = countAllocations([&] {
+      for (int k = 0; k < 3; ++k) iteration();
+    });
+    EXPECT_EQ(counted.count, 0) << tc.label << ": " << counted;
+    EXPECT_LT(norm_error, 1e-12);
+  }
 }

@@ -79,9 +79,10 @@ class Robot {
   /// continuous): then δ's Jacobians are ±I outside the base's 6 x 6 blocks of subtractJacobiansBase.
   /// Equals hasEuclideanTangent() for a fixed base.
   bool hasEuclideanJointTangent() const { return euclidean_joint_tangent_; }
-  /// The free-flyer's 6 x 6 blocks of subtractJacobians(q1, q0): d δ_base / d q1_base and d δ_base / d q0_base
-  /// (SE(3) log Jacobians; only the first 7 entries of q1, q0 are read). The other diagonal blocks are +I and
-  /// -I when hasEuclideanJointTangent(); the off-diagonal blocks are zero. Throws without a floating base.
+  /// The free-flyer's 6 x 6 blocks of subtractJacobians(q1, q0): d δ_base / d q1_base and d δ_base / d
+  /// q0_base (SE(3) log Jacobians; only the first 7 entries of q1, q0 are read). The other diagonal blocks
+  /// are +I and -I when hasEuclideanJointTangent(); the off-diagonal blocks are zero. Throws without a
+  /// floating base.
   void subtractJacobiansBase(const ConstVectorRef& q1, const ConstVectorRef& q0, Matrix6& d_dq1,
                              Matrix6& d_dq0) const;
   /// The free-flyer's 6 x 6 blocks of integrateJacobians(q, dv) (the rest is I when
@@ -195,7 +196,7 @@ class Robot {
   bool euclidean_joint_tangent_ = true;
   bool base_then_vector_space_ = false;  // free-flyer root, then a vector space: SE(3) block + plain sums
   struct QuaternionBlock {
-    int idx_q;                  // first of the 4 entries (x, y, z, w)
+    int idx_q;  // first of the 4 entries (x, y, z, w)
     pinocchio::JointIndex joint;
   };
   std::vector<QuaternionBlock> quaternions_;
