@@ -12,13 +12,13 @@
 #include "kido/ocp/legged_costs.hpp"
 #include "test_common.hpp"
 
-#ifndef KIDO_TEST_ERD_ROBOTS
-#error "KIDO_TEST_ERD_ROBOTS (example-robot-data's robots directory) must be defined by the build"
+#ifndef KIDO_TEST_ROBOTS_DIR
+#error "KIDO_TEST_ROBOTS_DIR (example-robot-data's robots directory) must be defined by the build"
 #endif
 
 namespace kido_test {
 
-inline std::string erdPath(const std::string& relative) { return std::string(KIDO_TEST_ERD_ROBOTS) + "/" + relative; }
+inline std::string erdPath(const std::string& relative) { return std::string(KIDO_TEST_ROBOTS_DIR) + "/" + relative; }
 
 inline const std::vector<std::string>& anymalFeet() {
   static const std::vector<std::string> feet = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"};
