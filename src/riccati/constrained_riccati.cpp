@@ -78,9 +78,14 @@ ConstrainedRiccatiWorkspace::ConstrainedRiccatiWorkspace(int n, int max_m, int m
       kkt(Eigen::MatrixXd::Zero(max_kkt, max_kkt)),
       rhs(Eigen::MatrixXd::Zero(max_kkt, 2 * n + 1)),
       L(Eigen::MatrixXd::Zero(max_m, max_m)),
+      Linv(Eigen::MatrixXd::Zero(max_m, max_m)),
       S(Eigen::MatrixXd::Zero(max_c, max_c)),
-      Z(Eigen::MatrixXd::Zero(max_m, 2 * n + 1)),
-      V(Eigen::MatrixXd::Zero(max_m, max_c)),
+      Sinv(Eigen::MatrixXd::Zero(max_c, max_c)),
+      TD(Eigen::MatrixXd::Zero(max_m, 2 * n + 1 + max_c)),
+      ZV(Eigen::MatrixXd::Zero(max_m, 2 * n + 1 + max_c)),
+      mu_rhs(Eigen::MatrixXd::Zero(max_c, 2 * n + 1)),
+      mu_half(Eigen::MatrixXd::Zero(max_c, 2 * n + 1)),
+      w_rhs(Eigen::MatrixXd::Zero(max_m, 2 * n + 1)),
       visited(max_kkt, 0) {}
 
 ConstrainedRiccati::ConstrainedRiccati(int n, int nb, double dt,

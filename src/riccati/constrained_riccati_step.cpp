@@ -1,6 +1,8 @@
 #include "constrained_riccati_step.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace kido::internal {
 
@@ -40,6 +42,28 @@ bool choleskyInPlace(M& A, double min_ratio) {
     A.col(j).tail(below) *= 1.0 / ljj;
   }
   return true;
+}
+
+// Linv = L⁻¹ for the lower-triangular L: column c solves L x = e_c by forward substitution in axpy form
+// (x_k final, then x_{k+1..} -= L_{k+1.., k} x_k) down contiguous columns, m³/6 multiply-adds. Every solve
+// with L is then a product in Eigen's GEMM kernel: with Eigen's triangular solves (trsm, mostly scalar at
+// these sizes) the Schur route took 1.3x the instructions (callgrind, n = 18, nf = 12, c = 18), and with
+// Eigen's outer products these loops take 1.4x.
+template <typename M, typename Out>
+void lowerTriangularInverse(const M& L, Out& Linv) {
+  const Eigen::Index size = L.rows(), ldl = L.outerStride(), ldx = Linv.outerStride();
+  const double* l = L.data();
+  double* inv = Linv.data();
+  for (Eigen::Index c = 0; c < size; ++c) {
+    double* x = inv + c * ldx;
+    for (Eigen::Index i = 0; i < size; ++i) x[i] = i == c ? 1.0 : 0.0;
+    for (Eigen::Index k = c; k < size; ++k) {
+      const double* lk = l + k * ldl;
+      const double xk = x[k] / lk[k];
+      x[k] = xk;
+      for (Eigen::Index i = k + 1; i < size; ++i) x[i] -= lk[i] * xk;
+    }
+  }
 }
 
 // Sign of det(KKT) = sign(perm) Π sign(u_jj) for KKT = P⁻¹ L U. By Sylvester's law (Schur complement on the
@@ -137,27 +161,33 @@ StageSolveStatus solveBySchurComplement(const ConstrainedLQStage& s, double delt
   // Z = L⁻¹ t and V = L⁻¹ D_wᵀ: S = VᵀV + δI (a rank-m update), D_w Q_ww⁻¹ t = Vᵀ Z, w = L⁻ᵀ (Z - V μ).
   // S is positive definite whenever Q_ww is and D_w has full row rank or δ > 0: no pivoting needed.
   const int m = s.controlDimension(), c = s.c, cols = law.cols();
-  auto L = work.L.topLeftCorner(m, m);
+  auto L = work.L.topLeftCorner(m, m), Linv = work.Linv.topLeftCorner(m, m);
   L.triangularView<Lower>() = work.kkt.topLeftCorner(m, m);
   if (!choleskyInPlace(L, kSchurPivotRatio)) return StageSolveStatus::not_solved;
-  auto Z = work.Z.topLeftCorner(m, cols), V = work.V.topLeftCorner(m, c);
-  Z = work.rhs.topLeftCorner(m, cols);
-  L.triangularView<Lower>().solveInPlace(Z);
-  V = s.Dw.transpose();
-  L.triangularView<Lower>().solveInPlace(V);
-  auto S = work.S.topLeftCorner(c, c);
+  lowerTriangularInverse(L, Linv);
+  auto TD = work.TD.topLeftCorner(m, cols + c), ZV = work.ZV.topLeftCorner(m, cols + c);
+  TD.leftCols(cols) = work.rhs.topLeftCorner(m, cols);
+  TD.rightCols(c) = s.Dw.transpose();
+  ZV.noalias() = Linv * TD;
+  const auto Z = ZV.leftCols(cols), V = ZV.rightCols(c);
+  auto S = work.S.topLeftCorner(c, c), Sinv = work.Sinv.topLeftCorner(c, c);
   S.setZero();
   S.diagonal().setConstant(delta);
   S.selfadjointView<Lower>().rankUpdate(V.transpose());
   if (!choleskyInPlace(S, kSingularPivotRatio)) return StageSolveStatus::singular;
+  lowerTriangularInverse(S, Sinv);
+  // [K_μ k_μ] = S⁻¹ (Vᵀ Z - r) = M⁻ᵀ M⁻¹ (Vᵀ Z - r), S = M Mᵀ (M in S's storage).
+  auto mu_rhs = work.mu_rhs.topLeftCorner(c, cols), mu_half = work.mu_half.topLeftCorner(c, cols);
+  mu_rhs = -work.rhs.block(m, 0, c, cols);
+  mu_rhs.noalias() += V.transpose() * Z;
+  mu_half.noalias() = Sinv * mu_rhs;
   auto law_mu = law.bottomRows(c), law_w = law.topRows(m);
-  law_mu = -work.rhs.block(m, 0, c, cols);
-  law_mu.noalias() += V.transpose() * Z;
-  S.triangularView<Lower>().solveInPlace(law_mu);
-  S.triangularView<Lower>().transpose().solveInPlace(law_mu);
-  law_w = Z;
-  law_w.noalias() -= V * law_mu;
-  L.triangularView<Lower>().transpose().solveInPlace(law_w);
+  law_mu.noalias() = Sinv.transpose() * mu_half;
+  // [K_w k_w] = L⁻ᵀ (Z - V [K_μ k_μ]).
+  auto w_rhs = work.w_rhs.topLeftCorner(m, cols);
+  w_rhs = Z;
+  w_rhs.noalias() -= V * law_mu;
+  law_w.noalias() = Linv.transpose() * w_rhs;
   return StageSolveStatus::schur;
 }
 

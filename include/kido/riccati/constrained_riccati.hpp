@@ -103,8 +103,11 @@ struct ConstrainedRiccatiWorkspace {
   Eigen::VectorXd c;        ///< 2n: P_{i+1} b_i + p_{i+1}
   Eigen::MatrixXd kkt;      ///< [[Q_ww, D_wᵀ], [D_w, -δI]]
   Eigen::MatrixXd rhs;      ///< -[Q_wx q_w; D_x d], (m + c) x (2n + 1)
-  Eigen::MatrixXd L, S;     ///< Cholesky factors of Q_ww (m x m) and of the Schur complement (c x c)
-  Eigen::MatrixXd Z, V;     ///< L^{-1} rhs_w (m x (2n + 1)), L^{-1} D_wᵀ (m x c)
+  Eigen::MatrixXd L, Linv;  ///< Cholesky factor of Q_ww and its inverse (m x m, lower)
+  Eigen::MatrixXd S, Sinv;  ///< Cholesky factor of the Schur complement and its inverse (c x c, lower)
+  Eigen::MatrixXd TD, ZV;   ///< [t D_wᵀ] and L⁻¹ [t D_wᵀ] = [Z V], m x (2n + 1 + c), t = -[Q_wx q_w]
+  Eigen::MatrixXd mu_rhs, mu_half;  ///< c x (2n + 1): Vᵀ Z - r and M⁻¹ (Vᵀ Z - r), S = M Mᵀ
+  Eigen::MatrixXd w_rhs;            ///< m x (2n + 1): Z - V [K_μ k_μ]
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu;  ///< one per distinct stage KKT size
   std::vector<char> visited;                             ///< permutation parity scratch
 };
