@@ -107,6 +107,7 @@ ConstrainedRiccati::ConstrainedRiccati(int n, int nb, double dt,
   for (const auto& size : sizes) {
     require(size.nf >= 0 && size.c >= 0, "nf and c must be >= 0");
     stages_.emplace_back(n, nb, size);
+    stages_.back().F.diagonal().setConstant(dt);  // a vector space until the stage says otherwise
     factors_.emplace_back(n, n + size.nf, size.c);
     // One LU per distinct KKT size: a PartialPivLU built for one size computes another without allocating.
     const int kkt_size = n + size.nf + size.c;

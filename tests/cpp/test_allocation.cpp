@@ -369,15 +369,19 @@ TEST(Allocation, InteriorPointIterationsAllocateNothing) {
 // The constrained Riccati recursion sizes every workspace (one LU per distinct stage KKT size) at
 // construction.
 TEST(Allocation, ConstrainedRiccatiAllocatesNothing) {
-  for (int variant = 0; variant < 4; ++variant) {
+  for (int variant = 0; variant < 8; ++variant) {
     const bool zero_force_cost = variant % 2 == 1;  // the LU route on the stages with forces
-    const bool always_lu = variant >= 2;
-    SCOPED_TRACE(std::string(zero_force_cost ? "zero force cost" : "SPD") + (always_lu ? ", always LU" : ""));
+    const bool always_lu = variant % 4 >= 2;
+    const bool large = variant >= 4;  // a 40-DOF humanoid with 8 point contacts: the sizes Eigen must keep
+                                      // its packing buffers on the stack for
+    SCOPED_TRACE(std::string(zero_force_cost ? "zero force cost" : "SPD") + (always_lu ? ", always LU" : "") +
+                 (large ? ", n = 40" : ", n = 18"));
     Rng rng(10);
     kido_test::LQSpec spec;
-    spec.n = 18;
+    spec.n = large ? 40 : 18;
     spec.nb = 6;
-    spec.sizes = kido_test::cycleSizes({{12, 18}, {6, 12}, {0, 0}, {0, 6}, {3, 9}}, 20);
+    spec.sizes = large ? kido_test::cycleSizes({{24, 30}, {12, 18}, {0, 0}, {0, 6}, {3, 9}}, 10)
+                       : kido_test::cycleSizes({{12, 18}, {6, 12}, {0, 0}, {0, 6}, {3, 9}}, 20);
     spec.singular_force_cost = zero_force_cost;
     const kido_test::RandomLQ lq = kido_test::randomLQ(spec, rng);
     kido::ConstrainedRiccatiOptions options;

@@ -8,22 +8,24 @@
 // equalities at stage i. nf_i and c_i (contacts switching along the horizon) are fixed at construction.
 //
 // Structure (the forward Euler (4) on the configuration manifold, linearised):
-//   A_i = [[A_qq, A_qv], [0, I]],  A_qq = blockdiag(G_i, I),  A_qv = blockdiag(F_i, Δτ I),  B_i w = (0, Δτ
-//   Δa),
+//   A_i = [[A_qq, A_qv], [0, I]],  A_qq = blockdiag(G_i, I),  A_qv = blockdiag(F_i, Δτ I),
+//   B_i w = (0, Δτ Δa),
 // G_i, F_i dense nb x nb (nb = 6 for a free-flyer base: the Jacobians of the manifold difference; nb = 0 for
 // a fixed base, where A and B are RiccatiRecursion's). Every product with A and B is written out on the
 // blocks of P plus corrections on the first nb rows/columns; B is never formed.
 //
 // Multipliers (sign convention, checked against a dense KKT solve in test_constrained_riccati): the costates
 // π_i and the equality multipliers μ_i are those of the Lagrangian
-//   Σ ℓ_i + ℓ_N + Σ π_{i+1}ᵀ(A_i x_i + B_i w_i + b_i - x_{i+1}) + Σ μ_iᵀ(D_x x_i + D_w w_i + d_i) + π_0ᵀ(x̄_0
-//   - x_0),
+//   Σ ℓ_i + ℓ_N + Σ π_{i+1}ᵀ(A_i x_i + B_i w_i + b_i - x_{i+1}) + Σ μ_iᵀ(D_x x_i + D_w w_i + d_i)
+//   + π_0ᵀ(x̄_0 - x_0),
 // so that π_i = P_i x_i + p_i. With the dual regularisation δ > 0 the stage equalities are solved as
 // D_x x + D_w w + d = δ μ (the -δI block of the stage KKT system): a perturbation of size δ|μ|.
 //
 // Unlike RiccatiRecursion: no padded layout and no compile-time sizes (the control size changes per stage).
-// Nothing is allocated after construction. The recursion is serial; each stage keeps what the forward pass
-// needs (P_i, p_i and the affine laws of w_i, μ_i), the rest of a step lives in one shared workspace.
+// Nothing is allocated after construction: Eigen's blocked kernels keep their packing buffers on the stack
+// while they stay under 128 KB (every product dimension below ~120; test_allocation runs n = 40 with
+// m + c = 94). The recursion is serial; each stage keeps what the forward pass needs (P_i, p_i and the
+// affine laws of w_i, μ_i), the rest of a step lives in one shared workspace.
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -49,8 +51,9 @@ struct ConstrainedLQStage {
   Eigen::MatrixXd Dx;  ///< c x 2n
   Eigen::MatrixXd Dw;  ///< c x m
   Eigen::VectorXd d;   ///< c
-  Eigen::MatrixXd G;   ///< nb x nb, the dense top-left block of A_qq (the rest of A_qq is I)
-  Eigen::MatrixXd F;   ///< nb x nb, the dense top-left block of A_qv (the rest of A_qv is Δτ I)
+  /// nb x nb, the dense top-left blocks of A_qq (the rest of A_qq is I) and of A_qv (the rest is Δτ I). The
+  /// solver's stages start as a vector space, G = I and F = Δτ I.
+  Eigen::MatrixXd G, F;
 };
 
 /// The terminal cost ½ xᵀ H x + hᵀ x; only the upper triangle of H is read.
@@ -72,13 +75,22 @@ enum class StageSolveStatus {
 };
 const char* toString(StageSolveStatus status);
 
+/// Measured (callgrind, backward + forward per stage, n = 18, nb = 6, N = 20, nf = 12): with c = 18 the Schur
+/// route runs 361k instructions and the KKT LU 475k; with c = 12, 307k and 422k. So the Schur route is taken
+/// wherever it applies, the LU where Q_ww is singular (e.g. no cost on the forces) or ill-conditioned.
 enum class StageFactorization {
   automatic,  ///< Schur complement when Q_ww is (well-conditioned) positive definite, else the KKT LU
   kkt_lu      ///< always the LU of the whole stage KKT matrix
 };
 
 struct ConstrainedRiccatiOptions {
-  double dual_regularization = 1e-9;  ///< δ >= 0 of the -δI block (see the header comment)
+  /// δ >= 0 of the -δI block. It keeps a stage solvable when D_w loses rank (duplicated contacts, a singular
+  /// leg) and costs a residual δ|μ| in the equalities. Measured (n = 18, free-flyer, N = 20, random data with
+  /// |μ| ~ 4-7): with full-rank D_w, δ = 1e-9 moves x, w by 1.5e-10 and μ by 3.6e-10 relative to δ = 0 (the
+  /// change scales with δ down to 1e-12); with duplicated rows the residual is δ|μ| to 3 digits, and μ's
+  /// split between the duplicates is determined to ~eps/δ. δ = 0 with a rank-deficient D_w is reported as
+  /// singular.
+  double dual_regularization = 1e-9;
   StageFactorization factorization = StageFactorization::automatic;
 };
 
