@@ -135,8 +135,8 @@ int lastStageWithDuplicates(const RandomLQ& lq) {
 // only the equality rows have a residual, δ μ, and the split of μ between duplicated rows is the minimum-norm
 // one. Measured (n = 18, nb = 6, N = 10, |μ| = 4.1, both factorisations): the equality residual is δ|μ| to
 // 3 digits for δ = 1e-9, 1e-7 and 1e-5 (4.1e-9 ... 4.1e-5), the stationarity rows stay at 2e-14 ... 5e-14;
-// x, w, π agree with the regularised dense solve to 8e-15, μ to ~eps/δ (5e-7 at δ = 1e-9, 1e-10 at 1e-5):
-// rounding in the duplicated direction, amplified by 1/δ.
+// x, w, π agree with the regularised dense solve to 8e-15, μ to a few eps/δ (2e-7 ... 1.2e-6 at δ = 1e-9,
+// 2e-11 ... 1.2e-10 at 1e-5): rounding in the duplicated direction, amplified by 1/δ, in both solves.
 TEST(ConstrainedRiccati, RankDeficientConstraintsStayFiniteWithRegularisation) {
   std::mt19937 rng(12);
   for (bool singular : {false, true}) {
