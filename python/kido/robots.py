@@ -90,7 +90,9 @@ def pinocchio_model(name: str):
             raise ValueError(f"example-robot-data cannot build robot '{name}' here: {e}") from e
     path = urdf_path(name)
     model = (
-        pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer()) if cls.free_flyer else pin.buildModelFromUrdf(path)
+        pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
+        if cls.free_flyer
+        else pin.buildModelFromUrdf(path)
     )
     srdf = srdf_path(name)
     if srdf is not None:
