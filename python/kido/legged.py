@@ -83,7 +83,7 @@ def posture_problem(
     problem.add_terminal_cost(kido.ConfigurationCost(robot, 10 * w_q, q_ref))
     problem.add_running_cost(kido.VelocityCost(robot, 0.1))
     problem.add_terminal_cost(kido.VelocityCost(robot, 10.0))
-    problem.add_running_cost(kido.AccelerationCost(robot, 1e-4))
+    problem.add_running_cost(kido.AccelerationCost(robot, 1e-2))
     w_u = np.full(nv, 1e-3)
     w_u[:6] = 0.0  # the base's torques are zero by the equality (5)
     problem.add_running_cost(kido.TorqueCost(robot, w_u))

@@ -10,27 +10,22 @@
 
 #include "kido/ocp/contact.hpp"
 #include "kido/ocp/legged_costs.hpp"
-#include "test_common.hpp"
-
-#ifndef KIDO_TEST_ROBOTS_DIR
-#error "KIDO_TEST_ROBOTS_DIR (example-robot-data's robots directory) must be defined by the build"
-#endif
+#include "legged_test_robots.hpp"
 
 namespace kido_test {
 
-inline std::string erdPath(const std::string& relative) { return std::string(KIDO_TEST_ROBOTS_DIR) + "/" + relative; }
+inline std::string erdPath(const std::string& relative) { return robotsDir() + "/" + relative; }
 
-inline const std::vector<std::string>& anymalFeet() {
+inline const std::vector<std::string>& anymalFootNames() {
   static const std::vector<std::string> feet = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"};
   return feet;
 }
 
 /// ANYmal B with a free-flyer root and its SRDF's "standing" configuration.
-inline std::shared_ptr<const kido::Robot> anymal() {
+inline std::shared_ptr<const kido::Robot> anymalStanding() {
   static const auto robot = [] {
-    auto r = std::make_shared<kido::Robot>(kido::Robot::fromUrdfFile(
-        erdPath("anymal_b_simple_description/robots/anymal.urdf"), {}, Vector(), true));
-    r->loadReferenceConfigurations(erdPath("anymal_b_simple_description/srdf/anymal.srdf"));
+    auto r = std::make_shared<kido::Robot>(kido::Robot::fromUrdfFile(anymalUrdf(), {}, Vector(), true));
+    r->loadReferenceConfigurations(anymalSrdf());
     return std::shared_ptr<const kido::Robot>(r);
   }();
   return robot;

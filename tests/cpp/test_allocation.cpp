@@ -413,7 +413,7 @@ TEST(Allocation, ConstrainedRiccatiAllocatesNothing) {
 // The floating-base iteration of the contact path (ANYmal, 4 point contacts, friction cones, joint limits):
 // evaluate() + computeDirection() allocate nothing from the first call on, and solve() only its result.
 TEST(Allocation, FloatingBaseIterationAllocatesNothing) {
-  const auto problem = kido_test::makeLeggedProblem(kido_test::anymal(), kido_test::anymalFeet(),
+  const auto problem = kido_test::makeLeggedProblem(kido_test::anymalStanding(), kido_test::anymalFootNames(),
                                                     kido::ContactType::Point3D, kido_test::LeggedSpec(),
                                                     Vector::Constant(3, 0.02));
   SolverOptions options;

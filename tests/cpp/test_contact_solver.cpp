@@ -78,14 +78,14 @@ struct LeggedCase {
 std::vector<LeggedCase> leggedCases() {
   std::vector<LeggedCase> out;
   LeggedSpec spec;
-  out.push_back({"anymal, 4 point contacts", anymal(), anymalFeet(), ContactType::Point3D, spec});
+  out.push_back({"anymal, 4 point contacts", anymalStanding(), anymalFootNames(), ContactType::Point3D, spec});
   spec.inactive_contact = 1;
-  out.push_back({"anymal, RF_FOOT inactive on stages 1..N/2", anymal(), anymalFeet(), ContactType::Point3D, spec});
+  out.push_back({"anymal, RF_FOOT inactive on stages 1..N/2", anymalStanding(), anymalFootNames(), ContactType::Point3D, spec});
   spec.inactive_contact = -1;
   out.push_back({"talos legs, two 6D soles", talosLegs(), {"left_sole_link", "right_sole_link"},
                  ContactType::Surface6D, spec});
   spec.friction = spec.limits = spec.force_cost = false;
-  out.push_back({"anymal, equalities only", anymal(), anymalFeet(), ContactType::Point3D, spec});
+  out.push_back({"anymal, equalities only", anymalStanding(), anymalFootNames(), ContactType::Point3D, spec});
   return out;
 }
 
@@ -208,8 +208,8 @@ TEST(ContactSolver, ConvergedPostureIsConsistentWithPinocchio) {
 }
 
 TEST(ContactProblem, BadInputIsRefused) {
-  auto problem = std::make_shared<kido::Problem>(anymal(), 1.0, 10);
-  const Vector q = standing(*anymal());
+  auto problem = std::make_shared<kido::Problem>(anymalStanding(), 1.0, 10);
+  const Vector q = standing(*anymalStanding());
   EXPECT_THROW(problem->addContact("NO_SUCH_FOOT", ContactType::Point3D, q), std::invalid_argument);
   problem->addContact("LF_FOOT", ContactType::Point3D, q);
   EXPECT_THROW(problem->addContact("LF_FOOT", ContactType::Point3D, q), std::invalid_argument);
@@ -221,7 +221,7 @@ TEST(ContactProblem, BadInputIsRefused) {
   EXPECT_THROW(problem->setBaumgarteTimeConstant(-1), std::invalid_argument);
   Vector q_bad = q;
   q_bad.segment<4>(3) *= 1.1;
-  EXPECT_THROW(problem->setInitialState(q_bad, Vector::Zero(anymal()->nv())), std::invalid_argument);
+  EXPECT_THROW(problem->setInitialState(q_bad, Vector::Zero(anymalStanding()->nv())), std::invalid_argument);
   auto legs = std::make_shared<kido::Problem>(talosLegs(), 1.0, 10);
   legs->addContact("left_sole_link", ContactType::Surface6D, standing(*talosLegs()));
   legs->setFrictionCoefficient("left_sole_link", 0.7);

@@ -326,7 +326,7 @@ TEST(Validation, Problem) {
   const Vector ones = Vector::Ones(n);
   EXPECT_TRUE(throwsInvalidArgument(
       [&] { problem.addTerminalCost(std::make_shared<kido::TorqueCost>(*robot, ones)); },
-      "TorqueCost depends on a or u"));
+      "TorqueCost depends on a, u or f"));
   EXPECT_TRUE(throwsInvalidArgument(
       [&] { problem.addTerminalCost(std::make_shared<kido::AccelerationCost>(*robot, ones)); },
       "AccelerationCost"));
@@ -415,7 +415,9 @@ TEST(Validation, Robot) {
       throwsInvalidArgument([] { panda()->frameId("panda_link42"); }, "unknown frame 'panda_link42'"));
 }
 
-TEST(Validation, SolverRejectsNonEuclideanRobots) {
+// A free body (a URDF "floating" joint, nothing actuated, no contact): the passive-joint equality leaves it
+// in free fall, which the solver must reproduce: v_N = v_0 + T g along the world's z axis (identity attitude).
+TEST(FloatingBase, FreeBodyFallsFreely) {
   const std::string floating_base = R"(<robot name="floater">
     <link name="world"/>
     <link name="body"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
@@ -424,8 +426,15 @@ TEST(Validation, SolverRejectsNonEuclideanRobots) {
   const auto robot = std::make_shared<kido::Robot>(kido::Robot::fromUrdfString(floating_base));
   ASSERT_EQ(robot->nv(), 6);
   EXPECT_FALSE(robot->hasEuclideanTangent());
-  auto problem = std::make_shared<kido::Problem>(robot, 1.0, 4);
-  EXPECT_TRUE(throwsInvalidArgument([&] { Solver solver(problem); }, "not a vector space"));
+  auto problem = std::make_shared<kido::Problem>(robot, 1.0, 10);
+  problem->addRunningCost(std::make_shared<kido::VelocityCost>(*robot, Vector::Ones(6)));
+  problem->setInitialState(robot->neutralConfiguration(), Vector::Zero(6));
+  Solver solver(problem);
+  const kido::SolverResult result = solver.solve();
+  ASSERT_TRUE(result.converged()) << result.reason;
+  Vector expected = Vector::Zero(6);
+  expected[2] = -9.81;
+  EXPECT_LT((solver.solution().v.back() - expected).lpNorm<Eigen::Infinity>(), 1e-6);
 }
 
 TEST(Validation, SolverOptions) {
