@@ -66,7 +66,9 @@ def render(robot, robot_name, frames, q, out_prefix):
     from kido import mujoco_render, mujoco_sim
 
     path = out_prefix + "_final.png"
-    mj_model = mujoco_sim.build_mujoco_model(kido.robots.urdf_path(robot_name), floating_base=True, foot_frames=frames)
+    mj_model = mujoco_sim.build_mujoco_model(
+        kido.robots.urdf_path(robot_name), floating_base=True, foot_frames=frames
+    )
     sim = mujoco_sim.MujocoSim(robot.model, mj_model)
     try:
         mujoco_render.render(sim, q, path)
@@ -76,7 +78,9 @@ def render(robot, robot_name, frames, q, out_prefix):
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--robot", default="anymal", help="a legged robot of example-robot-data")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--out", default=os.path.join("out", "anymal_posture"))

@@ -6,11 +6,11 @@
 
 #include <sstream>
 
+#include "conversions.hpp"
 #include "kido/ocp/constraint.hpp"
 #include "kido/ocp/frame_costs.hpp"
 #include "kido/ocp/problem.hpp"
 #include "kido/ocp/state_costs.hpp"
-#include "conversions.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -75,7 +75,8 @@ void bindConstraints(nb::module_& m) {
       "C y <= d: C of shape (m, 4 nv) over (q, v, a, u), or (m, 2 nv) over (q, v) (also terminal).")
       .def(nb::init<const Robot&, const Matrix&, const Vector&>(), "robot"_a, "C"_a, "d"_a)
       .def_prop_ro("C", &AffineInequality::C)
-      .def_prop_rw("d", [](const AffineInequality& c) { return c.d(); }, &AffineInequality::setBound);
+      .def_prop_rw(
+          "d", [](const AffineInequality& c) { return c.d(); }, &AffineInequality::setBound);
 }
 
 }  // namespace
@@ -169,9 +170,27 @@ void bindOcp(nb::module_& m) {
           [](FramePlacementCost& c, nb::handle M) { c.setReference(toPlacement(M)); },
           "The target placement as a 4x4 homogeneous matrix (a pinocchio.SE3 is accepted when setting).");
 
-  nb::class_<Problem> problem(m, "Problem",
-                      "Optimal control problem: horizon T [s], N stages (Δτ = T/N), initial state (q0, v0),\n"
-                      "running costs l(y_i) Δτ and terminal costs φ(q_N, v_N).");
+  nb::class_<FrameVelocityCost, FrameCost>(
+      m, "FrameVelocityCost",
+      "0.5 |v_frame(q, v) - v_ref|²_W, a frame's spatial velocity (linear, angular) with the frame's axes\n"
+      "('local') or the world's ('world_aligned'); depends on q and v.")
+      .def(
+          "__init__",
+          [](FrameVelocityCost* self, const Robot& robot, const std::string& frame, nb::handle weight,
+             const Vector& reference, const std::string& axes) {
+            if (axes != "local" && axes != "world_aligned")
+              throw std::invalid_argument(
+                  "FrameVelocityCost: axes must be 'local' or 'world_aligned', not '" + axes + "'");
+            new (self) FrameVelocityCost(robot, frame, toWeight(weight, 6), reference,
+                                         axes == "local" ? pinocchio::LOCAL : pinocchio::LOCAL_WORLD_ALIGNED);
+          },
+          "robot"_a, "frame"_a, "weight"_a, "reference"_a, "axes"_a = "local")
+      .def_prop_rw("reference", &FrameVelocityCost::reference, &FrameVelocityCost::setReference);
+
+  nb::class_<Problem> problem(
+      m, "Problem",
+      "Optimal control problem: horizon T [s], N stages (Δτ = T/N), initial state (q0, v0),\n"
+      "running costs l(y_i) Δτ and terminal costs φ(q_N, v_N).");
   problem
       .def(
           "__init__",

@@ -1,5 +1,9 @@
 #include "kido/ocp/frame_costs.hpp"
 
+#include <pinocchio/algorithm/frames-derivatives.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/kinematics-derivatives.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/spatial/explog.hpp>
 #include <stdexcept>
 
@@ -10,6 +14,13 @@ struct FramePlacementCostData : CostData {
   FramePlacementCostData(int nv) : CostData(6, nv), Jlog(Matrix::Zero(6, 6)) {}
   pinocchio::SE3 error;  // M_ref^{-1} M(q)
   Matrix Jlog;
+};
+struct FrameVelocityCostData : CostData {
+  FrameVelocityCostData(int nv)
+      : CostData(6, 2 * nv), zero_acceleration(Vector::Zero(nv)), local(Matrix::Zero(6, 2 * nv)) {}
+  Vector zero_acceleration;  // the kinematics derivatives need an acceleration; the velocity's do not use it
+  Matrix local;              // [∂v/∂q, ∂v/∂v] of the velocity in the frame's own axes
+  Eigen::Matrix<double, 6, 1> local_velocity;
 };
 }  // namespace
 
@@ -71,6 +82,59 @@ void FramePlacementCost::residualJacobian(CostData& data, const Robot& robot, Ro
   pinocchio::Jlog6(d.error, d.Jlog);
   robot.frameJacobianLocal(robot_data, frame_, robot_data.frame_jacobian);
   d.J.noalias() = d.Jlog * robot_data.frame_jacobian;
+}
+
+FrameVelocityCost::FrameVelocityCost(const Robot& robot, const std::string& frame, const Vector& weight,
+                                     const Vector& reference, pinocchio::ReferenceFrame reference_frame)
+    : FrameCost("FrameVelocityCost", robot, frame, 6, weight), reference_frame_(reference_frame) {
+  if (reference_frame != pinocchio::LOCAL && reference_frame != pinocchio::LOCAL_WORLD_ALIGNED)
+    throw std::invalid_argument(name_ + ": the reference frame must be LOCAL or LOCAL_WORLD_ALIGNED");
+  setReference(reference);
+}
+
+void FrameVelocityCost::setReference(const Vector& reference) {
+  checkVector(reference, 6, name_ + " reference (a spatial velocity: linear, angular; size 6)");
+  reference_ = reference;
+}
+
+std::unique_ptr<CostData> FrameVelocityCost::createData(const Robot& robot) const {
+  return std::make_unique<FrameVelocityCostData>(robot.nv());
+}
+
+void FrameVelocityCost::residual(CostData& data, const Robot& robot, RobotData& robot_data,
+                                 const StagePoint& x) const {
+  // The stage's kinematics are of q alone; the joint velocities are computed here.
+  pinocchio::forwardKinematics(robot.model(), robot_data.pin, x.q, x.v);
+  data.r = pinocchio::getFrameVelocity(robot.model(), robot_data.pin, frame_, reference_frame_).toVector() -
+           reference_;
+}
+
+void FrameVelocityCost::residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
+                                         const StagePoint& x) const {
+  auto& d = static_cast<FrameVelocityCostData&>(data);
+  const int n = robot.nv();
+  const pinocchio::Model& model = robot.model();
+  pinocchio::computeForwardKinematicsDerivatives(model, robot_data.pin, x.q, x.v, d.zero_acceleration);
+  auto dv_dq = d.local.leftCols(n);
+  auto dv_dv = d.local.rightCols(n);
+  pinocchio::getFrameVelocityDerivatives(model, robot_data.pin, frame_, pinocchio::LOCAL, dv_dq, dv_dv);
+  if (reference_frame_ == pinocchio::LOCAL) {
+    d.J = d.local;
+    return;
+  }
+  // World axes: v_w = R v_l with R = R(q). Along a tangent step w, R(q ⊕ w) = R exp([J_ω w]×) to first
+  // order, with J_ω the frame's angular Jacobian in its own axes (= ∂ω_l/∂v), so
+  // ∂v_w/∂q = R (∂v_l/∂q - [v_l]× J_ω) per 3-row block, and ∂v_w/∂v = R ∂v_l/∂v.
+  const Eigen::Matrix3d R = robot_data.pin.oMf[frame_].rotation();
+  d.local_velocity = pinocchio::getFrameVelocity(model, robot_data.pin, frame_, pinocchio::LOCAL).toVector();
+  const auto J_omega = d.local.block(3, n, 3, n);
+  for (int block = 0; block < 2; ++block) {
+    const Eigen::Vector3d w = d.local_velocity.segment<3>(3 * block);
+    auto rows = d.local.middleRows(3 * block, 3);
+    rows.leftCols(n).noalias() -= pinocchio::skew(w) * J_omega;
+  }
+  d.J.topRows(3).noalias() = R * d.local.topRows(3);
+  d.J.bottomRows(3).noalias() = R * d.local.bottomRows(3);
 }
 
 }  // namespace kido

@@ -194,6 +194,9 @@ void checkCostDerivatives(const Robot& robot, const CostTerm& cost, const StageV
       case StageVariable::u:
         y.u += dx;
         break;
+      case StageVariable::f:  // force costs have their own test (test_contact_solver.cpp)
+        ADD_FAILURE() << cost.name() << ": a force cost has no force variable in this fixed-base test";
+        break;
     }
     if (cost.needsKinematics()) robot.computeKinematicsAndJacobians(robot_data, y.q);
     const double value = cost.calc(*data, robot, robot_data, StagePoint{y.q, y.v, y.a, y.u});
@@ -337,7 +340,7 @@ TEST(StateEquation, LinearisationIsTheRiccatiDynamics) {
           return data.state_residual;
         };
         // (4) as a function of each of q_i, v_i, a_i, u_i, q_{i+1}, v_{i+1}.
-        auto fd = [&](std::vector<Vector> kido::Solution::* member, int stage) {
+        auto fd = [&](std::vector<Vector> kido::Solution::*member, int stage) {
           kido::Solution s = s0;
           Vector& x = (s.*member)[stage];
           const Vector x0 = x;
@@ -421,7 +424,7 @@ double lagrangian(const kido::Problem& p, const kido::Solution& s) {
 
 /// Gradient of the Lagrangian with respect to one primal block, by central differences.
 Vector fdLagrangianGradient(const kido::Problem& p, const kido::Solution& s0,
-                            std::vector<Vector> kido::Solution::* member, int stage) {
+                            std::vector<Vector> kido::Solution::*member, int stage) {
   const Robot& robot = p.robot();
   kido::Solution s = s0;
   const int n = robot.nv();

@@ -4,8 +4,11 @@
 
 #include <cmath>
 #include <limits>
+#include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
 
+#include "kido/ocp/frame_costs.hpp"
 #include "legged_test_robots.hpp"
 
 namespace {
@@ -207,3 +210,54 @@ TEST(FloatingBase, UrdfStringWithFloatingBase) {
 }
 
 }  // namespace
+
+// FrameVelocityCost on the free-flyer's own frame and on a foot, both axis conventions: the residual is
+// pinocchio's frame velocity minus the reference, its Jacobian over (q, v) matches central differences on
+// the manifold, and calcDiff adds J^T W r and J^T W J to the stage's (q, v) block only.
+TEST(FrameVelocityCost, MatchesPinocchioAndFiniteDifferences) {
+  const Robot& robot = *anymal();
+  const int n = robot.nv();
+  for (const pinocchio::ReferenceFrame rf : {pinocchio::LOCAL, pinocchio::LOCAL_WORLD_ALIGNED}) {
+    for (const char* frame : {"root_joint", "LF_FOOT"}) {
+      SCOPED_TRACE(std::string(frame) + (rf == pinocchio::LOCAL ? ", LOCAL" : ", LOCAL_WORLD_ALIGNED"));
+      Rng rng(77);
+      const Vector q = randomManifoldConfiguration(robot, rng), v = uniform(rng, n, -2, 2);
+      const Vector a = Vector::Zero(n), u = Vector::Zero(n), reference = uniform(rng, 6, -1, 1);
+      const Vector weight = randomWeight(rng, 6, 1.0);
+      kido::FrameVelocityCost cost(robot, frame, weight, reference, rf);
+      auto data = cost.createData(robot);
+      kido::RobotData rd = robot.createData();
+      auto residual = [&](const Vector& qq, const Vector& vv) {
+        robot.computeKinematicsAndJacobians(rd, qq);
+        cost.calc(*data, robot, rd, kido::StagePoint{qq, vv, a, u});
+        return Vector(data->r);
+      };
+      pinocchio::Data pd(robot.model());
+      pinocchio::forwardKinematics(robot.model(), pd, q, v);
+      const Vector expected =
+          pinocchio::getFrameVelocity(robot.model(), pd, robot.frameId(frame), rf).toVector() - reference;
+      EXPECT_MATRIX_NEAR(residual(q, v), expected, 1e-12);
+      Matrix J_fd(6, 2 * n);
+      J_fd.leftCols(n) = fdTangent(robot, q, [&](const Vector& qq) { return residual(qq, v); });
+      J_fd.rightCols(n) = fdVector(v, [&](const Vector& vv) { return residual(q, vv); });
+      Vector g = Vector::Zero(4 * n);
+      Matrix H = Matrix::Zero(4 * n, 4 * n);
+      residual(q, v);
+      cost.calcDiff(*data, robot, rd, kido::StagePoint{q, v, a, u}, 1.0, g, H);
+      EXPECT_MATRIX_NEAR(data->J, J_fd, 1e-6);
+      const Vector r = residual(q, v);
+      EXPECT_MATRIX_NEAR(Vector(g.head(2 * n)), Vector(J_fd.transpose() * weight.asDiagonal() * r), 1e-6);
+      EXPECT_MATRIX_NEAR(Matrix(H.topLeftCorner(2 * n, 2 * n)),
+                         Matrix(J_fd.transpose() * weight.asDiagonal() * J_fd), 1e-5);
+      EXPECT_LE(g.tail(2 * n).lpNorm<Eigen::Infinity>(), 0.0);
+      EXPECT_LE(H.bottomRows(2 * n).lpNorm<Eigen::Infinity>(), 0.0);
+    }
+  }
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] {
+        kido::FrameVelocityCost(robot, "root_joint", Vector::Ones(6), Vector::Zero(6), pinocchio::WORLD);
+      },
+      "LOCAL or LOCAL_WORLD_ALIGNED"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { kido::FrameVelocityCost(robot, "root_joint", Vector::Ones(6), Vector::Zero(3)); }, "size 6"));
+}

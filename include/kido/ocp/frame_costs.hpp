@@ -1,5 +1,5 @@
 #pragma once
-// End-effector costs: frame position and frame placement (SE(3)) in the world.
+// Frame costs: position and placement (SE(3)) in the world, and spatial velocity.
 
 #include "kido/ocp/cost.hpp"
 
@@ -57,6 +57,29 @@ class FramePlacementCost : public FrameCost {
  private:
   pinocchio::SE3 reference_;
   pinocchio::SE3 reference_inverse_;
+};
+
+/// 0.5 |v_frame(q, v) - v_ref|²_W, the frame's spatial velocity (linear, angular) with the frame's own axes
+/// (LOCAL) or the world's (LOCAL_WORLD_ALIGNED), e.g. the base of a legged robot. It depends on q and v:
+/// J = [∂v_frame/∂q, ∂v_frame/∂v] (pinocchio's frame velocity derivatives), 6 x 2nv over the stage's (q, v).
+class FrameVelocityCost : public FrameCost {
+ public:
+  FrameVelocityCost(const Robot& robot, const std::string& frame, const Vector& weight,
+                    const Vector& reference, pinocchio::ReferenceFrame reference_frame = pinocchio::LOCAL);
+  const Vector& reference() const { return reference_; }
+  void setReference(const Vector& reference);
+  pinocchio::ReferenceFrame referenceFrame() const { return reference_frame_; }
+  std::unique_ptr<CostData> createData(const Robot& robot) const override;
+
+ protected:
+  void residual(CostData& data, const Robot& robot, RobotData& robot_data,
+                const StagePoint& x) const override;
+  void residualJacobian(CostData& data, const Robot& robot, RobotData& robot_data,
+                        const StagePoint& x) const override;
+
+ private:
+  Vector reference_;
+  pinocchio::ReferenceFrame reference_frame_;
 };
 
 }  // namespace kido
