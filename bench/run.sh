@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
-# One command for the kido vs crocoddyl benchmark sweep (the paper's Fig. 1): builds the kido core (unless
-# KIDO_CMAKE_PREFIX names an installed kido), builds bench/ against it and crocoddyl 3.2.1 from the venv,
-# runs bench_sweep with the arguments given here and plots its JSON (bench/plot_sweep.py), e.g.
-#   bash bench/run.sh                 # full run (~10 min), build/bench/bench_sweep.json + fig1_*.png
-#   bash bench/run.sh --quick         # under a minute; exits non-zero if a correctness check fails
-#   bash bench/run.sh --robots panda --horizons 50 --threads 1    # a subset
+# One command for the kido vs crocoddyl benchmarks: builds the kido core (unless KIDO_CMAKE_PREFIX names an
+# installed kido), builds bench/ against it and crocoddyl 3.2.1 from the venv, runs build/bench/bench with the
+# arguments given here and plots its JSON (bench/plot.py: PNGs, and the markdown tables on stdout), e.g.
+#   bash bench/run.sh                 # the Fig. 1 sweep (~10 min): build/bench/bench_sweep.json, fig1_*.png
+#   bash bench/run.sh --robustness    # Fig. 2, 200 trials: bench_robustness.json, robustness_fig2.png
+#   bash bench/run.sh --constrained   # the constrained arm (issue 4): bench_constrained.json
+#   bash bench/run.sh --quick         # the three quick modes (correctness checks); exit status 1 if one fails
+#   bash bench/run.sh --robots panda --horizons 50 --threads 1    # a subset; --help for every option
 #   KIDO_CMAKE_PREFIX=.venv/lib/python3.11/site-packages/kido bash bench/run.sh --quick
 # Environment: KIDO_VENV (default <repo>/.venv), KIDO_CMAKE_PREFIX (installed kido prefix, skips the core
-# build), KIDO_BENCH_BUILD_DIR (default <repo>/build/bench; the default JSON path is inside it),
-# KIDO_BENCH_JOBS (build parallelism, default 2), KIDO_BENCH_NO_PLOT=1 (skip the PNGs). The KUKA iiwa row
-# needs pybullet_data (kuka_iiwa/model.urdf) importable in the venv, or --iiwa-urdf PATH; it is skipped with
-# a note otherwise. Build output goes to stderr, the table to stdout.
+# build), KIDO_BENCH_BUILD_DIR (default <repo>/build/bench; the default JSON paths are inside it),
+# KIDO_BENCH_JOBS (build parallelism, default 2), KIDO_BENCH_NO_PLOT=1 (no PNGs, no tables). The sweep's KUKA
+# iiwa row needs pybullet_data (kuka_iiwa/model.urdf) importable in the venv, or --iiwa-urdf PATH; it is
+# skipped with a note otherwise. Build output goes to stderr, the results to stdout.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -33,6 +35,8 @@ GENERATOR=()
 if command -v ninja >/dev/null 2>&1; then GENERATOR=(-G Ninja); fi
 LAUNCHER=()
 if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+# A fresh generator choice needs a fresh build dir: keep whatever an existing cache uses.
+generator() { if [[ -f "$1/CMakeCache.txt" ]]; then echo; else echo "${GENERATOR[@]}"; fi; }
 
 {
   if [[ -n "${KIDO_CMAKE_PREFIX:-}" ]]; then
@@ -41,58 +45,52 @@ if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCH
     KIDO_BENCH_SOURCE="installed package in $KIDO_PREFIX"
   else
     KIDO_PREFIX="$ROOT/build/install-bench"
-    # A fresh generator choice needs a fresh build dir: keep whatever the existing cache uses.
-    CORE_GEN=("${GENERATOR[@]}")
-    if [[ -f "$ROOT/build/dev-bench/CMakeCache.txt" ]]; then CORE_GEN=(); fi
-    cmake -S "$ROOT" -B "$ROOT/build/dev-bench" "${CORE_GEN[@]}" "${LAUNCHER[@]}" \
+    # shellcheck disable=SC2046
+    cmake -S "$ROOT" -B "$ROOT/build/dev-bench" $(generator "$ROOT/build/dev-bench") "${LAUNCHER[@]}" \
       -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$CMEEL_PREFIX" -DKIDO_BUILD_PYTHON=OFF
     cmake --build "$ROOT/build/dev-bench" -j "$JOBS"
     cmake --install "$ROOT/build/dev-bench" --prefix "$KIDO_PREFIX"
     KIDO_BENCH_SOURCE="$(git -C "$ROOT" describe --always --dirty 2>/dev/null || echo unknown), built in build/dev-bench"
   fi
-
-  BENCH_GEN=("${GENERATOR[@]}")
-  if [[ -f "$BUILD/CMakeCache.txt" ]]; then BENCH_GEN=(); fi
   # -Ukido_DIR: re-locate kido on every run, so switching KIDO_CMAKE_PREFIX takes effect.
-  cmake -S "$ROOT/bench" -B "$BUILD" "${BENCH_GEN[@]}" "${LAUNCHER[@]}" -Ukido_DIR \
+  # shellcheck disable=SC2046
+  cmake -S "$ROOT/bench" -B "$BUILD" $(generator "$BUILD") "${LAUNCHER[@]}" -Ukido_DIR \
     -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$KIDO_PREFIX;$CMEEL_PREFIX"
   cmake --build "$BUILD" -j "$JOBS"
 } >&2
-
 export KIDO_BENCH_SOURCE
 
-# The Fig. 2 robustness experiment instead of the sweep: bash bench/run.sh --robustness [bench_robustness args]
-if [[ "${1:-}" == "--robustness" ]]; then shift; exec "$BUILD/bench_robustness" "$@"; fi
-# The constrained arm (issue 4) instead of the sweep: bash bench/run.sh --constrained [bench_constrained args]
-if [[ "${1:-}" == "--constrained" ]]; then shift; exec "$BUILD/bench_constrained" "$@"; fi
+# run NAME ARGS...: one experiment, then its plots and tables (not for --profile or --help).
+run() {
+  local name="$1" json="" quick="" plot=1 prev="" rc=0
+  shift
+  for a in "$@"; do
+    case "$a" in --quick) quick=_quick ;; --profile | -h | --help) plot=0 ;; esac
+    if [[ "$prev" == "--json" ]]; then json="$a"; fi
+    prev="$a"
+  done
+  json="${json:-$BUILD/bench_$name$quick.json}"
+  "$BUILD/bench" "$@" || rc=$?
+  if [[ "$plot" == 1 && "${KIDO_BENCH_NO_PLOT:-0}" != 1 && -f "$json" && "$rc" -le 1 ]]; then
+    "$VENV/bin/python" "$ROOT/bench/plot.py" "$json" --table || echo "bench/run.sh: plotting failed" >&2
+  fi
+  return "$rc"
+}
 
-# The paper's KUKA iiwa, if pybullet's data package is there (a later --iiwa-urdf overrides this).
+name=sweep
 EXTRA=()
+for a in "$@"; do case "$a" in --robustness) name=robustness ;; --constrained) name=constrained ;; esac; done
+# The paper's KUKA iiwa, if pybullet's data package is there and no --iiwa-urdf was given.
 IIWA_DIR="$("$VENV/bin/python" -c 'import pybullet_data; print(pybullet_data.getDataPath())' 2>/dev/null || true)"
-if [[ -n "$IIWA_DIR" && -f "$IIWA_DIR/kuka_iiwa/model.urdf" ]]; then EXTRA=(--iiwa-urdf "$IIWA_DIR/kuka_iiwa/model.urdf"); fi
-
-# Where the JSON goes (the same rule as bench_sweep's), for the plot.
-JSON="$BUILD/bench_sweep.json"
-PLOT=1
-prev=""
-for a in "$@"; do
-  case "$a" in
-    --quick) [[ "$JSON" == "$BUILD/bench_sweep.json" ]] && JSON="$BUILD/bench_sweep_quick.json" ;;
-    --profile|-h|--help) PLOT=0 ;;
-  esac
-  if [[ "$prev" == "--json" ]]; then JSON="$a"; fi
-  prev="$a"
-done
-[[ "${KIDO_BENCH_NO_PLOT:-0}" == 1 ]] && PLOT=0
-
-status=0
-"$BUILD/bench_sweep" "${EXTRA[@]}" "$@" || status=$?
-if [[ "$PLOT" == 1 && -f "$JSON" && ( "$status" == 0 || "$status" == 1 ) ]]; then
-  "$VENV/bin/python" "$ROOT/bench/plot_sweep.py" "$JSON" || echo "bench/run.sh: plotting failed" >&2
+if [[ "$name" == sweep && " $* " != *" --iiwa-urdf "* && -f "$IIWA_DIR/kuka_iiwa/model.urdf" ]]; then
+  EXTRA=(--iiwa-urdf "$IIWA_DIR/kuka_iiwa/model.urdf")
 fi
-# --quick also runs the quick modes of the robustness experiment (5 trials) and the constrained arm (checks only).
-if [[ " $* " == *" --quick "* ]]; then
-  "$BUILD/bench_robustness" --quick --json "$BUILD/bench_robustness_quick.json" || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }
-  "$BUILD/bench_constrained" --quick --json "$BUILD/bench_constrained_quick.json" || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }
+status=0
+run "$name" "${EXTRA[@]}" "$@" || status=$?
+# --quick alone also runs the quick modes of the robustness experiment (5 trials) and the constrained arm.
+if [[ "$name" == sweep && " $* " == *" --quick "* ]]; then
+  for other in robustness constrained; do
+    run "$other" "--$other" --quick || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }
+  done
 fi
 exit "$status"

@@ -1,126 +1,108 @@
-#include "report.hpp"
-
+// The JSON file of a run (bench/plot.py plots it and prints its tables), with the machine and versions.
+#include <cmath>
+#include <crocoddyl/config.hpp>
 #include <cstdio>
-#include <string>
+#include <cstdlib>
+#include <fstream>
+#include <pinocchio/config.hpp>
+#include <set>
+#include <thread>
+
+#include "harness.hpp"
 
 namespace bench {
 
 namespace {
 
-std::string fmt(const Summary& s, int precision) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%.*f [%.*f-%.*f] (%.*f-%.*f)", precision, s.median, precision, s.q1,
-                precision, s.q3, precision, s.min, precision, s.max);
-  return buf;
+const std::pair<const char*, double Iterate::*> kHistory[] = {
+    {"measure", &Iterate::measure},   {"cost", &Iterate::cost}, {"feasibility", &Iterate::feasibility},
+    {"gradient", &Iterate::gradient}, {"step", &Iterate::step}, {"regularisation", &Iterate::regularisation},
+    {"time_ms", &Iterate::time_ms}};
+
+/// Per solver: order statistics of the times and, per state (its first repeat), what the solve gave.
+J seriesJson(const Series& s) {
+  std::vector<J> iterations, cost, converged, stop, initial_cost, status, outcome, reason, history;
+  std::set<std::string> keys;
+  for (const Solve& r : s.solves) {
+    iterations.push_back(r.iterations), cost.push_back(r.cost), converged.push_back(r.converged);
+    stop.push_back(r.stop), initial_cost.push_back(r.initial_cost), status.push_back(r.status);
+    outcome.push_back(r.outcome), reason.push_back(r.reason), history.emplace_back();
+    for (const auto& e : r.extra) keys.insert(e.first);
+    for (const auto& [key, field] : kHistory) {
+      std::vector<double> column;
+      for (const Iterate& i : r.history) column.push_back(i.*field);
+      history.back().add(key, column);
+    }
+  }
+  J extra;  // the experiment's own figures per state, NaN (null) where a solve has none
+  for (const std::string& key : keys) {
+    std::vector<double> values;
+    for (const Solve& r : s.solves) values.push_back(r.extra.count(key) ? r.extra.at(key) : NAN);
+    extra.add(key, values);
+  }
+  J j = J::object("solver", s.name, "init", s.settings, "tolerance", s.tolerance, "solve_ms",
+                  s.summary(false), "iter_ms", s.summary(true), "converged_solve_ms", s.summary(false, true),
+                  "iterations", iterations, "cost", cost, "converged", converged, "final_stop_value", stop,
+                  "initial_cost", initial_cost, "status", status, "outcome", outcome, "reason", reason,
+                  "deterministic", s.deterministic, "times_ms", s.ms, "extra", extra);
+  return s.solves.empty() || s.solves.front().history.empty() ? j : j.add("history", history);
+}
+
+J machine() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string cpu = "unknown";
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) cpu = line.substr(line.find(':') + 2);
+  return J::object("cpu", cpu, "logical_cpus", std::thread::hardware_concurrency());
+}
+
+J versions() {
+  const char* source = std::getenv("KIDO_BENCH_SOURCE");  // bench/run.sh: git describe --dirty of the core
+  return J::object("kido", KIDO_BENCH_KIDO_VERSION, "kido_source",
+                   source ? source : "unknown (not bench/run.sh)", "pinocchio", PINOCCHIO_VERSION,
+                   "crocoddyl", CROCODDYL_VERSION, "compiler", __VERSION__, "build_flags",
+                   std::string(KIDO_BENCH_BUILD_FLAGS) + "; kido SIMD " + kido::simdInstructionSet(),
+                   "eigen_nb_threads", Eigen::nbThreads());
 }
 
 }  // namespace
 
-void printHeader(const RunInfo& info) {
-  std::printf(
-      "kido benchmark sweep (issue 3, the paper's Fig. 1): kido vs crocoddyl FDDP, DDP and Intro "
-      "(inverse dynamics)\n"
-      "machine   : %s, %d logical CPUs\n"
-      "versions  : kido %s, pinocchio %s (headers), crocoddyl %s (headers), compiler %s\n"
-      "build     : %s; Eigen GEMM threads %d\nkido src  : %s\nload avg  : %s (1/5/15 min, at start)\n"
-      "mode      : %s; T = %g s; %d initial states (q0 in [-1, 1] clipped to the limits, v0 in [%g, %g]), "
-      "seed %u;\n            repeats per cell: %d-%d within a budget of %g s; max %d iterations\n",
-      info.cpu.c_str(), info.logical_cpus, info.kido_version.c_str(), info.pinocchio_version.c_str(),
-      info.crocoddyl_version.c_str(), info.compiler.c_str(), info.build_flags.c_str(), info.eigen_threads,
-      info.kido_source.c_str(), info.load_start.c_str(), info.mode.c_str(), info.settings.horizon,
-      info.states, -info.v_scale, info.v_scale, info.settings.seed, info.settings.min_repeats,
-      info.settings.max_repeats, info.settings.budget_seconds, info.settings.max_iterations);
-  for (const std::string& s : info.skipped) std::printf("skipped   : %s\n", s.c_str());
-  std::printf("\n");
+std::string loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five, fifteen;
+  in >> one >> five >> fifteen;
+  return in ? one + " " + five + " " + fifteen : "unknown";
 }
 
-void printCell(const Cell& cell) {
-  std::printf("%s (nv = %d), N = %d, %d thread%s: %d repeats x %zu states, floor %.4f ms, load %s -> %s\n",
-              cell.case_name.c_str(), cell.nv, cell.N, cell.threads, cell.threads > 1 ? "s" : "",
-              cell.repeats, cell.records.front().converged.size(), cell.floorMs(), cell.load_start.c_str(),
-              cell.load_end.c_str());
-  std::printf("  %-13s %-7s %-40s %-40s %11s %5s\n", "solver", "iters", "solve ms: median [IQR] (min-max)",
-              "iter ms: median [IQR] (min-max)", "median cost", "conv");
-  for (const Record& r : cell.records) {
-    char iters[32], conv[16];
-    std::snprintf(iters, sizeof iters, "%d-%d", r.minIterations(), r.maxIterations());
-    std::snprintf(conv, sizeof conv, "%d/%zu", r.convergedCount(), r.converged.size());
-    std::printf("  %-13s %-7s %-40s %-40s %11.5g %5s%s\n", r.solver.c_str(), iters,
-                fmt(r.solveSummary(), 3).c_str(), fmt(r.iterSummary(), 4).c_str(), summarize(r.cost).median,
-                conv, r.deterministic ? "" : " *");
-  }
-  for (const Record& r : cell.records)
-    for (std::size_t st = 0; st < r.status.size(); ++st)
-      if (!r.converged[st])
-        std::printf("    not converged: %s state %zu: %s after %d iterations, %s %.3g, cost %.6g\n",
-                    r.solver.c_str(), st, r.status[st].c_str(), r.iterations[st],
-                    r.solver.rfind("kido", 0) == 0 ? "KKT error" : "stop", r.final_stop[st], r.cost[st]);
-  std::printf("\n");
+void printMachine() {
+  std::printf("machine  : %s\nversions : %s\nload avg : %s (1/5/15 min)\n", machine().text.c_str(),
+              versions().text.c_str(), loadAverage().c_str());
 }
 
-void printSummary(const std::vector<Cell>& cells) {
-  std::printf(
-      "Fig. 1 summary: median ms per iteration (solve time / iterations, per solve); floor = N (t_RNEA + "
-      "t_dRNEA),\nsingle-threaded, sampled between the cell's solves. (* = iterations or cost differed "
-      "between "
-      "repeats)\n");
-  std::printf("%-7s %3s %4s %3s %8s %8s %9s %8s %8s %8s %9s %9s %9s\n", "robot", "nv", "N", "thr", "floor",
-              "kido", "kido-noLS", "FDDP", "DDP", "Intro", "kido/FDDP", "kido/flr", "kido/Intr");
+int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells, const Checks& checks,
+              const std::string& load_start) {
+  const bool ok = checks.report();
+  std::vector<J> out;
   for (const Cell& c : cells) {
-    const double k = c.record("kido").iterSummary().median;
-    const double f = c.record("FDDP").iterSummary().median,
-                 in = c.record("Intro-invdyn").iterSummary().median;
-    std::printf("%-7s %3d %4d %3d %8.4f %8.4f %9.4f %8.4f %8.4f %8.4f %8.2fx %8.2fx %8.2fx\n",
-                c.case_name.c_str(), c.nv, c.N, c.threads, c.floorMs(), k,
-                c.record("kido-noLS").iterSummary().median, f, c.record("DDP").iterSummary().median, in,
-                k / f, k / c.floorMs(), k / in);
+    std::vector<J> states, series;
+    for (const State& s : c.states) states.push_back(J::object("q0", s.q0, "v0", s.v0));
+    for (const Series& s : c.series) series.push_back(seriesJson(s));
+    out.push_back(J::object("case", c.name, "nv", c.nv, "N", c.N, "threads", c.threads, "repeats", c.repeats,
+                            "floor_ms", c.floor_ms, "floor_rnea_us", c.floor_rnea,
+                            "floor_rnea_derivatives_us", c.floor_derivatives, "load_average_start",
+                            c.load_start, "load_average_end", c.load_end, "initial_states", states, "solvers",
+                            series));
   }
-  std::printf("\n");
-}
-
-void printGoals(const std::vector<Goal>& goals) {
-  std::printf("Goals (issue 3; timing is reported, never asserted):\n");
-  for (const Goal& g : goals) {
-    std::printf("  %-4s %s:", g.items.empty() ? "n/a" : (g.met() ? "MET" : "NOT"), g.text.c_str());
-    for (const GoalItem& i : g.items)
-      std::printf(" %s N=%d %.2f%s", i.case_name.c_str(), i.N, i.value, i.met ? "" : "(!)");
-    std::printf("\n");
-  }
-  std::printf("\n");
-}
-
-void printCaseChecks(const CaseChecks& k) {
-  std::printf("check %-7s: crocoddyl forward dynamics vs pinocchio::aba max |da| = %.2e (%s, tol %.0e)\n",
-              k.case_name.c_str(), k.aba_mismatch, k.aba_ok ? "ok" : "FAILED", kAbaTolerance);
-  std::printf(
-      "check %-7s: one common trajectory's cost: kido %.12g, crocoddyl fwd-dyn %.12g, crocoddyl inv-dyn "
-      "%.12g, max rel. gap %.2e (%s, tol %.0e)\n",
-      k.case_name.c_str(), k.cost_kido, k.cost_croc_fwd, k.cost_croc_inv, k.cost_rel_gap,
-      k.cost_ok ? "ok" : "FAILED", kCostTolerance);
-  for (const DynamicsReplay& r : k.replays)
-    std::printf(
-        "check %-7s: kido's torques through pinocchio::aba + explicit Euler, N=%d (%s in %d it., KKT %.1e): "
-        "one-step defect %.2e (tol %.0e), open-loop rollout %.2e (tol %.0e)\n",
-        k.case_name.c_str(), r.N, r.converged ? "converged" : "NOT converged", r.iterations, r.kkt_error,
-        r.step_defect, kStepDefectTolerance, r.rollout_error, kRolloutTolerance);
-  std::printf("check %-7s: %s\n", k.case_name.c_str(), k.ok() ? "ok" : "FAILED");
-}
-
-void printSweepChecks(const SweepChecks& k) {
-  auto gap = [](double g) {
-    char buf[32];
-    if (g < 0) return std::string("n/a");
-    std::snprintf(buf, sizeof buf, "%.2f%%", 100 * g);
-    return std::string(buf);
-  };
-  std::printf("check sweep  : every kido solve converged: %s\n", k.kido_converged ? "ok" : "FAILED");
-  std::printf(
-      "check sweep  : kido vs FDDP final cost over %d converged pairs: %s; worst gap N=50 %s (tol %.2f%%), "
-      "other N %s (explicit vs semi-implicit Euler: optima differ by O(dt))\n",
-      k.compared, k.cost_vs_fddp_ok ? "ok" : "FAILED", gap(k.worst_gap_n50).c_str(),
-      100 * fddpCostTolerance(50), gap(k.worst_gap_other).c_str());
-  for (const std::string& f : k.failures) std::printf("  %s\n", f.c_str());
-  for (const std::string& n : k.notes) std::printf("  note: %s\n", n.c_str());
+  fields.add("machine", machine().add("load_average_start", load_start, "load_average_end", loadAverage()),
+             "versions", versions(), "cells", out, "checks", checks.json(true), "goals", checks.json(false),
+             "all_ok", ok);
+  std::ofstream file(path);
+  if (!(file << fields.text << "\n"))
+    return std::fprintf(stderr, "bench: cannot write %s\n", path.c_str()), 2;
+  std::printf("\nload avg %s at the start, %s at the end; JSON written to %s\n", load_start.c_str(),
+              loadAverage().c_str(), path.c_str());
+  if (!ok) std::fprintf(stderr, "bench: correctness check FAILED\n");
+  return ok ? 0 : 1;
 }
 
 }  // namespace bench

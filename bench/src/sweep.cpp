@@ -1,120 +1,240 @@
-#include "sweep.hpp"
+// The Fig. 1 speed sweep (issue 3): kido (with and without line search) against crocoddyl 3.2.1's FDDP, DDP
+// and Intro (its inverse-dynamics formulation) on fixed-base robots of 7, 14 and 32 DOF, N = 50/100, 1/2
+// threads, each cell with its dynamics floor; correctness checks per robot and over the cells; --profile.
+#include <cstdio>
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <iostream>
-#include <memory>
-#include <stdexcept>
-#include <thread>
-
-#include "dynamics_floor.hpp"
-#include "machine.hpp"
+#include "croc.hpp"
 
 namespace bench {
 
-const std::vector<std::string> kSolverNames = {"kido", "kido-noLS", "FDDP", "DDP", "Intro-invdyn"};
+namespace {
 
-const Record& Cell::record(const std::string& solver) const {
-  for (const Record& r : records)
-    if (r.solver == solver) return r;
-  throw std::logic_error("Cell::record: no solver " + solver);
+using MakeRunner = std::function<std::unique_ptr<Runner>(const Arm& arm, int N, int threads)>;
+
+/// The experiment: which robots, sizes and thread counts, which solvers, how many states and repeats.
+struct Sweep {
+  std::vector<std::string> robots;
+  std::vector<int> horizons, check_horizons, threads;
+  int states, max_iterations;
+  double v_scale;
+  unsigned seed;
+  Timing timing;
+  std::vector<std::pair<std::string, MakeRunner>> solvers;
+};
+
+Sweep describe(Options& o, bool quick) {
+  auto integers = [](const std::vector<std::string>& list) {
+    std::vector<int> out;
+    for (const std::string& x : list) out.push_back(std::stoi(x));
+    return out;
+  };
+  Sweep s;
+  s.robots = o.list("robots", "panda,iiwa,baxter,talos");
+  const bool horizons_given = !o.text("horizons", "").empty();  // else quick mode's cells: N = 50 only
+  s.check_horizons = integers(o.list("horizons", "50,100"));
+  s.horizons = quick && !horizons_given ? std::vector<int>{50} : s.check_horizons;
+  s.threads = integers(o.list("threads", "1,2"));
+  s.states = o.integer("states", quick ? 1 : 5);  // initial states per robot
+  s.max_iterations = o.integer("max-iterations", 100);
+  s.v_scale = o.number("v-scale", 10);  // v0 uniform in [-10, 10], as in the paper
+  s.seed = o.integer("seed", 20210530);
+  Timing& t = s.timing;
+  t.max_repeats = o.integer("repeats", quick ? 1 : 30);
+  t.min_repeats = std::min(o.integer("min-repeats", 3), t.max_repeats);
+  t.budget_s = o.number("budget", 8), t.warmup = !quick, t.floor_batches = quick ? 2 : 5;
+  if (s.states < 1 || s.max_iterations < 1 || t.min_repeats < 1 || s.horizons.empty() || s.threads.empty())
+    throw std::invalid_argument("--states, --repeats, --min-repeats and --max-iterations must be >= 1");
+  const int it = s.max_iterations;
+  auto kido = [it](const std::string& name, bool paper) {
+    return std::pair(name, MakeRunner([=](const Arm& arm, int N, int threads) -> std::unique_ptr<Runner> {
+                       kido::SolverOptions o;
+                       o.max_iterations = it, o.threads = threads;
+                       o.line_search = o.switch_to_exact_hessian =
+                           !paper;  // the paper: full Gauss-Newton steps
+                       return std::make_unique<KidoRunner>(name, armProblem(arm, N), o);
+                     }));
+  };
+  auto croc = [it](const std::string& name, CrocMethod method) {
+    return std::pair(name, MakeRunner([=](const Arm& arm, int N, int threads) {
+                       return makeCroc(name, method, {&arm, N, threads, it});
+                     }));
+  };
+  s.solvers = {kido("kido", false), kido("kido-noLS", true), croc("FDDP", CrocMethod::FDDP),
+               croc("DDP", CrocMethod::DDP), croc("Intro-invdyn", CrocMethod::Intro)};
+  return s;
 }
 
-Cell runCell(const Case& c, const std::vector<InitialState>& states, int N, int threads,
-             const SweepSettings& settings) {
-  Cell cell;
-  cell.case_name = c.name;
-  cell.nv = c.nv();
-  cell.N = N;
-  cell.threads = threads;
-  cell.load_start = loadAverage();
-  const int S = static_cast<int>(states.size());
-
-  auto problem = c.kidoProblem(N, settings.horizon);
-  kido::SolverOptions ls_on, ls_off;
-  ls_on.threads = ls_off.threads = threads;
-  ls_on.max_iterations = ls_off.max_iterations = settings.max_iterations;
-  // kido-noLS is the paper's method: full Gauss-Newton steps, no switch to the exact Hessian (kido's default
-  // since e766099; the default solver `kido` keeps it).
-  ls_off.line_search = false;
-  ls_off.switch_to_exact_hessian = false;
-  kido::Solver kido_ls(problem, ls_on), kido_full(problem, ls_off);
-
-  CrocOptions co;
-  co.num_stages = N;
-  co.horizon = settings.horizon;
-  co.threads = threads;
-  co.max_iterations = settings.max_iterations;
-  std::vector<std::unique_ptr<CrocRunner>> croc;
-  croc.push_back(c.crocRunner(CrocMethod::FDDP, co));
-  croc.push_back(c.crocRunner(CrocMethod::DDP, co));
-  croc.push_back(c.crocRunner(CrocMethod::IntroInvDyn, co));
-  cell.th_stop = croc[0]->stopThreshold();
-  for (const auto& r : croc)
-    cell.croc_threads_ok = cell.croc_threads_ok && r->threads() == static_cast<std::size_t>(threads);
-
-  const std::string kido_init = "q_i = q0, v_i = v0, a_i = 0, u_i = 0, multipliers 0 (kido's default)";
-  const std::string fwd_init = "xs_i = (q0, v0) for all i (infeasible), us_i = problem.quasiStatic (g(q0))";
-  const std::string inv_init = "xs_i = (q0, v0) for all i (infeasible), us_i = a_i = 0 (quasiStatic)";
-  cell.records = {
-      Record(kSolverNames[0], kido_init + "; options: defaults", S),
-      Record(kSolverNames[1], kido_init + "; line_search = false, switch_to_exact_hessian = false", S),
-      Record(kSolverNames[2], fwd_init, S), Record(kSolverNames[3], fwd_init, S),
-      Record(kSolverNames[4], inv_init, S)};
-
-  auto runKido = [&](kido::Solver& solver, Record& rec, int repeat, int s, bool record) {
-    problem->setInitialState(states[s].q0, states[s].v0);
-    solver.initializeFromInitialState();
-    const auto start = Clock::now();
-    const kido::SolverResult res = solver.solve();
-    const double ms = millisecondsSince(start);
-    if (record)
-      rec.add(repeat, s, ms, res.iterations, res.cost, res.converged(), res.kkt_error,
-              kido::toString(res.status));
-  };
-  auto runCroc = [&](CrocRunner& runner, Record& rec, int repeat, int s, bool record) {
-    runner.setInitialState(states[s].q0, states[s].v0);
-    const CrocSolveResult res = runner.solve();
-    if (record)
-      rec.add(repeat, s, res.time_ms, res.iterations, res.cost, res.converged, res.stop,
-              res.converged ? "converged" : "not_converged");
-  };
-  auto round = [&](int repeat, bool record, int states_in_round) {
-    for (int s = 0; s < states_in_round; ++s) {
-      runKido(kido_ls, cell.records[0], repeat, s, record);
-      runKido(kido_full, cell.records[1], repeat, s, record);
-      for (std::size_t k = 0; k < croc.size(); ++k) runCroc(*croc[k], cell.records[2 + k], repeat, s, record);
-    }
-  };
-
-  FloorSampler floor(c.model(), settings.seed + 4);
-  auto sampleFloor = [&] {
-    // Single-threaded floor. After a 2-thread solve the OpenMP worker spins on the other CPU for a while
-    // before it sleeps: let it settle first.
-    if (threads > 1) std::this_thread::sleep_for(std::chrono::milliseconds(3));
-    floor.sample(settings.floor_batches, 50);
-  };
-
-  // Warm-up (untimed): every solver once from the first state (allocations, caches, OpenMP pool).
-  if (settings.warmup) round(-1, false, 1);
-  // First timed repeat decides how many fit into the budget.
-  sampleFloor();
-  const auto t0 = Clock::now();
-  round(0, true, S);
-  const double round_s = millisecondsSince(t0) / 1e3;
-  int repeats = settings.max_repeats;
-  if (round_s > 0) repeats = static_cast<int>(std::ceil(settings.budget_seconds / round_s));
-  repeats = std::max(1, std::min(settings.max_repeats, std::max(settings.min_repeats, repeats)));
-  for (int repeat = 1; repeat < repeats; ++repeat) {
-    sampleFloor();
-    round(repeat, true, S);
+/// Per robot, before the timings: the same costs everywhere, crocoddyl's dynamics are pinocchio's, kido's
+/// solutions obey pinocchio's dynamics, and (once) that wrong torques fail that replay check.
+void checkArm(const Arm& arm, const Sweep& s, const State& x, Checks& checks, bool negative_control) {
+  const pinocchio::Model& model = arm.robot->model();
+  const double aba = crocAbaMismatch(model, 100, s.seed + 1);
+  checks.add(arm.name + ": crocoddyl's forward dynamics vs pinocchio::aba, max |da|", 1e-9, aba, aba <= 1e-9);
+  const int N = s.check_horizons.front();
+  const kido::Solution traj = commonTrajectory(arm, x.q0, N, s.seed + 5);
+  const double k = KidoRunner("", armProblem(arm, N), {}).cost(traj);
+  const double f = makeCroc("", CrocMethod::FDDP, {&arm, N})->cost(traj);
+  const double i = makeCroc("", CrocMethod::Intro, {&arm, N})->cost(traj);
+  const double gap = std::max(std::abs(f - k), std::abs(i - k)) / std::abs(k);
+  checks.add(arm.name + ": a common trajectory's cost, kido vs crocoddyl fwd- and inv-dyn (relative)", 1e-10,
+             gap, gap <= 1e-10, strf("N=%d: kido %.12g, crocoddyl fwd-dyn %.12g, inv-dyn %.12g", N, k, f, i));
+  for (int n : s.check_horizons) {
+    kido::SolverOptions options;
+    options.max_iterations = s.max_iterations;
+    KidoRunner kido("kido", armProblem(arm, n), options);
+    const Solve r = kido.solve(x);
+    const Replay re = replay(model, kido.trajectory(), r.stop);
+    checks.add(
+        arm.name + ": kido's torques through aba + explicit Euler: one-step defect (rollout <= 1e-4)",
+        kOneStepTolerance, re.one_step, r.converged && replayPasses(re),
+        strf("N=%d: %s in %d it., KKT %.1e; one-step defect %.2e, open-loop rollout %.2e", n,
+             r.converged ? "converged" : "NOT converged", r.iterations, r.stop, re.one_step, re.rollout));
+    if (!negative_control || n != N) continue;
+    kido::Solution wrong = kido.trajectory();
+    for (VectorXd& u : wrong.u) u = -u;
+    const Replay bad = replay(model, wrong, r.stop);
+    checks.add(
+        "negative control: kido's torques with flipped sign fail the replay check", kOneStepTolerance,
+        bad.one_step, !replayPasses(bad),
+        strf("%s N=%d, u -> -u: one-step defect %.2e, rollout %.2e: the replay check %s", arm.name.c_str(), n,
+             bad.one_step, bad.rollout, replayPasses(bad) ? "PASSES: it misses wrong torques" : "fails"));
   }
-  cell.repeats = repeats;
-  cell.floor_rnea_us = floor.rnea();
-  cell.floor_drnea_us = floor.rneaDerivatives();
-  cell.load_end = loadAverage();
-  return cell;
+}
+
+/// kido (defaults) converged everywhere (kido-noLS's misses are notes: pure Gauss-Newton converges linearly);
+/// the final costs are within the O(dt) gap between the discretisations (7.5% x 50 / N) of FDDP's.
+void checkCell(const Cell& c, Checks& checks) {
+  for (std::size_t i = 0; i < c.states.size(); ++i)
+    for (const std::string name : {"kido", "kido-noLS"}) {
+      const Solve &r = c.of(name).solves[i], &fddp = c.of("FDDP").solves[i];
+      const std::string miss = strf("%s N=%d thr=%d %s state %zu: not converged (%s)", c.name.c_str(), c.N,
+                                    c.threads, name.c_str(), i, r.status.c_str());
+      if (name == "kido")
+        checks.add("every kido solve converged (1 = a miss)", 0, !r.converged, r.converged,
+                   r.converged ? "" : miss);
+      else if (!r.converged)
+        std::printf("  note: %s\n", miss.c_str());
+      const double gap = std::abs(r.cost - fddp.cost) / std::abs(fddp.cost), tolerance = 0.075 * 50 / c.N;
+      if (fddp.converged)
+        checks.add(strf("kido and kido-noLS vs FDDP final cost, N=%d (explicit vs semi-implicit Euler)", c.N),
+                   tolerance, gap, gap <= tolerance);
+    }
+}
+
+/// The speed goals of issue 3, on the medians of the time per iteration.
+void goals(const std::vector<Cell>& cells, Checks& checks) {
+  auto kido = [](const Cell& c) { return c.of("kido").summary(true).median; };
+  for (const Cell& c : cells) {
+    const double fddp = kido(c) / c.of("FDDP").summary(true).median, floor = kido(c) / c.floor_ms;
+    const std::string at = strf("%s N=%d: ", c.name.c_str(), c.N);
+    if (c.threads == 1)
+      checks.add("kido time per iteration <= 0.35x FDDP's, every robot and N, 1 thread", 0.35, fddp,
+                 fddp <= 0.35, at + strf("%.2f", fddp), false);
+    if (c.threads == 1 && c.nv == 7 && c.N == 50)
+      checks.add("kido time per iteration <= 1.5x the floor, 7 DOF, N = 50, 1 thread", 1.5, floor,
+                 floor <= 1.5, at + strf("%.2f", floor), false);
+    for (const Cell& one : cells)
+      if (c.N == 100 && c.threads == 2 && one.name == c.name && one.N == 100 && one.threads == 1)
+        checks.add("kido on 2 threads faster than on 1 (ratio 2/1 < 1), N = 100", 1, kido(c) / kido(one),
+                   kido(c) < kido(one), at + strf("%.2f", kido(c) / kido(one)), false);
+  }
+}
+
+/// --profile SOLVER: only that solver's solves (1 thread) on the first robot, for perf/callgrind. --profile
+/// phases: kido's evaluate() (Algorithm 1, lines 1-3: the stage-parallel part) and computeDirection() (lines
+/// 4-9: the serial Riccati recursion, the expansion), timed apart at the first iterate, per thread count.
+void profile(const Arm& arm, const Sweep& s, const std::string& which, int N, int solves) {
+  const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
+  const std::vector<std::string> keys = {"kido", "kido-noLS", "fddp", "ddp", "intro"};  // s.solvers' order
+  if (const std::size_t k = std::find(keys.begin(), keys.end(), which) - keys.begin(); k < keys.size()) {
+    const auto runner = s.solvers[k].second(arm, N, 1);
+    long iterations = 0;
+    const auto start = Clock::now();
+    for (int i = 0; i < solves; ++i) iterations += runner->solve(states[i % states.size()]).iterations;
+    std::printf("profile %s on %s, N=%d: %d solves, %ld iterations, %.4f ms per iteration\n", which.c_str(),
+                arm.name.c_str(), N, solves, iterations, msSince(start) / std::max(1L, iterations));
+    return;
+  }
+  if (which != "phases") throw std::invalid_argument("--profile takes kido|kido-noLS|fddp|ddp|intro|phases");
+  auto problem = armProblem(arm, N);
+  problem->setInitialState(states.front().q0, states.front().v0);
+  for (int threads : s.threads) {
+    kido::SolverOptions options;
+    options.threads = threads;
+    kido::Solver solver(problem, options);
+    std::vector<double> ms[2];            // evaluate, computeDirection
+    for (int i = 0; i < solves + 3; ++i)  // 3 warm-up rounds
+      for (int phase : {0, 1}) {
+        const auto start = Clock::now();
+        phase ? (void)solver.computeDirection() : (void)solver.evaluate();
+        if (i >= 3) ms[phase].push_back(msSince(start));
+      }
+    std::printf(
+        "phases %s N=%d threads=%d: evaluate (lines 1-3) %.4f ms, Riccati + expansion (4-9) %.4f ms "
+        "(medians of %d)\n",
+        arm.name.c_str(), N, threads, summarize(ms[0]).median, summarize(ms[1]).median, solves);
+  }
+}
+
+}  // namespace
+
+int runSweep(Options& o) {
+  const bool quick = o.flag("quick");
+  const Sweep s = describe(o, quick);
+  const std::string json = o.json("sweep", quick), which = o.text("profile", "");
+  const int profile_N = o.integer("profile-N", 50), profile_solves = o.integer("profile-solves", 200);
+  const std::string robots_dir = o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR),
+                    iiwa = o.text("iiwa-urdf", "");
+  o.finish();
+  const std::string load_start = loadAverage();
+  std::vector<Arm> arms;
+  std::vector<std::string> skipped;
+  for (const std::string& name : s.robots) {
+    Arm arm = makeArm(name, robots_dir, iiwa);
+    if (arm.robot) arms.push_back(arm);
+    if (!arm.robot) skipped.push_back(name + ": " + arm.missing);
+  }
+  if (arms.empty()) throw std::invalid_argument("no robot to run (see --robots, --robots-dir)");
+  if (!which.empty()) return profile(arms.front(), s, which, profile_N, profile_solves), 0;
+  std::printf(
+      "kido benchmark sweep (the paper's Fig. 1): kido vs crocoddyl FDDP, DDP and Intro; %s mode, %d "
+      "state(s) per robot, T = 1 s\n",
+      quick ? "quick" : "full", s.states);
+  printMachine();
+  for (const std::string& k : skipped) std::printf("skipped  : %s\n", k.c_str());
+  Checks checks;
+  std::vector<Cell> cells;
+  std::vector<J> cases;
+  for (const Arm& arm : arms) {
+    const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
+    checkArm(arm, s, states.front(), checks, &arm == &arms.front());
+    cases.push_back(arm.json());
+    for (int N : s.horizons)
+      for (int threads : s.threads) {
+        std::vector<std::unique_ptr<Runner>> owned;
+        std::vector<Runner*> runners;
+        for (const auto& solver : s.solvers) {
+          runners.push_back(owned.emplace_back(solver.second(arm, N, threads)).get());
+          checks.add("every solver runs the requested thread count (|difference|)", 0,
+                     std::abs(runners.back()->threads - threads), runners.back()->threads == threads);
+        }
+        Floor floor(arm.robot->model(), s.seed + 4);
+        cells.push_back(runCell({arm.name, arm.robot->nv(), N, threads, states}, runners, s.timing, &floor));
+        checkCell(cells.back(), checks);
+      }
+  }
+  goals(cells, checks);
+  const Timing& t = s.timing;
+  const J settings = J::object(
+      "T", 1.0, "horizons", s.horizons, "check_horizons", s.check_horizons, "threads", s.threads, "states",
+      s.states, "v_scale", s.v_scale, "seed", s.seed, "max_iterations", s.max_iterations, "min_repeats",
+      t.min_repeats, "max_repeats", t.max_repeats, "budget_seconds_per_cell", t.budget_s, "warmup", t.warmup,
+      "discretisation", "kido: explicit Euler; crocoddyl: semi-implicit Euler", "floor",
+      "N (median t_RNEA + median t_dRNEA), single-threaded, sampled between the cell's repeats");
+  return finishRun(json,
+                   J::object("benchmark", "sweep_fig1", "mode", quick ? "quick" : "full", "settings",
+                             settings, "skipped", skipped, "cases", cases),
+                   cells, checks, load_start);
 }
 
 }  // namespace bench

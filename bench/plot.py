@@ -1,0 +1,185 @@
+"""Plots a JSON of bench/ and prints its tables; bench/run.sh calls it after every run.
+
+Usage: python bench/plot.py JSON [--out-prefix PREFIX] [--table]
+
+sweep (Fig. 1): PREFIX_threads<k>.png per thread count (a panel per N, bars per robot and solver and the
+floor, whiskers = IQR of the time per iteration) and PREFIX_ratios.png (kido / FDDP and kido / floor per
+cell); --table prints the summary table of BENCHMARKS.md. robustness (Fig. 2): PREFIX.png, log10 of each
+solver's optimality measure per iteration, a panel per solver, a line per trial coloured by outcome (kido's
+is its KKT error, crocoddyl's its stopping value |d_0 + d_1/2|: compare shapes and outcomes, not levels).
+constrained: the per-state table of BENCHMARKS.md. PREFIX: the JSON's directory plus fig1 or robustness_fig2
+(with _quick for a quick-mode JSON).
+"""
+
+import argparse
+import json
+import math
+from itertools import takewhile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+COLOURS = {"kido": "#d62728", "kido-noLS": "#ff9896", "FDDP": "#1f77b4", "DDP": "#aec7e8"}
+COLOURS |= {"Intro-invdyn": "#2ca02c", "floor": "#7f7f7f"}
+OUTCOMES = {"converged": "tab:blue", "stalled": "tab:orange", "diverged": "tab:red"}
+
+
+def solver(cell, name):
+    return next(s for s in cell["solvers"] if s["solver"] == name)
+
+
+def it_ms(cell, name):
+    return cell["floor_ms"] if name == "floor" else solver(cell, name)["iter_ms"]["median"]
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return "\n".join(lines + ["| " + " | ".join(str(x) for x in row) + " |" for row in rows])
+
+
+def save(fig, out):
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    print(f"plot written: {out}")
+
+
+def sweep_bars(data, threads, out):
+    cells = {(c["case"], c["N"], c["threads"]): c for c in data["cells"]}
+    robots, horizons = [(c["name"], c["nv"]) for c in data["cases"]], data["settings"]["horizons"]
+    fig, axes = plt.subplots(1, len(horizons), figsize=(5.5 * len(horizons), 4.2), squeeze=False)
+    x, width = np.arange(len(robots)), 0.8 / len(COLOURS)
+    for ax, N in zip(axes[0], horizons):
+        for k, (name, colour) in enumerate(COLOURS.items()):
+            med, lo, hi = [], [], []
+            for robot, _ in robots:
+                c = cells.get((robot, N, threads))
+                s = solver(c, name)["iter_ms"] if c and name != "floor" else {}
+                med.append(it_ms(c, name) if c else np.nan)
+                lo.append(med[-1] - s["q1"] if s else 0)
+                hi.append(s["q3"] - med[-1] if s else 0)
+            label = "floor N(RNEA+dRNEA)" if name == "floor" else name
+            offset = (k - (len(COLOURS) - 1) / 2) * width
+            ax.bar(x + offset, med, width, yerr=[lo, hi], label=label, color=colour, capsize=2)
+        ax.set_xticks(x, [f"{r}\n{nv} DOF" for r, nv in robots])
+        ax.set(yscale="log", ylabel="ms per iteration (log scale)", title=f"N = {N}, {threads} thread(s)")
+        ax.grid(axis="y", alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    m, source = data["machine"], data["versions"]["kido_source"]
+    title = f"Time per iteration (median, whiskers IQR), T = {data['settings']['T']} s; {m['cpu']}"
+    fig.suptitle(f"{title}, load {m['load_average_start']}; kido {source}", fontsize=8)
+    save(fig, out)
+
+
+def sweep_ratios(data, out):
+    cells, x = data["cells"], np.arange(len(data["cells"]))
+    fig, ax = plt.subplots(figsize=(max(6, 0.7 * len(cells)), 4))
+    for dx, other, colour, goal in ((-0.2, "FDDP", "#1f77b4", 0.35), (0.2, "floor", "#7f7f7f", 1.5)):
+        ratios = [it_ms(c, "kido") / it_ms(c, other) for c in cells]
+        ax.bar(x + dx, ratios, 0.4, label=f"kido / {other}", color=colour)
+        ax.axhline(goal, color=colour, ls="--", lw=0.8, label=f"goal {goal}x {other}")
+    ax.set_xticks(x, [f"{c['case']}\nN={c['N']} t={c['threads']}" for c in cells], fontsize=7)
+    ax.set_ylabel("ratio of median time per iteration")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=8)
+    save(fig, out)
+
+
+def sweep_table(data):
+    header = "robot|nv|N|thr|reps|kido iter ms, median [IQR] (min–max)|kido-noLS|FDDP|DDP|Intro|floor|"
+    header += "kido/FDDP|kido/floor|kido iters|kido solve ms|FDDP iters|FDDP solve ms|load"
+    rows = []
+    for c in data["cells"]:
+        k, f = solver(c, "kido"), solver(c, "FDDP")
+        spread = "{median:.3f} [{q1:.3f}–{q3:.3f}] ({min:.3f}–{max:.3f})".format(**k["iter_ms"])
+        others = [f"{it_ms(c, s):.3f}" for s in ("kido-noLS", "FDDP", "DDP", "Intro-invdyn", "floor")]
+        ratios = [f"**{it_ms(c, 'kido') / it_ms(c, s):.2f}×**" for s in ("FDDP", "floor")]
+        solves = [
+            x
+            for s in (k, f)
+            for x in (f"{min(s['iterations'])}–{max(s['iterations'])}", s["solve_ms"]["median"])
+        ]
+        load = c["load_average_start"].split()[0]
+        solves[1::2] = [f"{x:.1f}" for x in solves[1::2]]
+        rows.append(
+            [c["case"], c["nv"], c["N"], c["threads"], c["repeats"], spread, *others, *ratios, *solves, load]
+        )
+    return table(header.split("|"), rows)
+
+
+def robustness_plot(data, out):
+    solvers = data["cells"][0]["solvers"]
+    fig, axes = plt.subplots(1, len(solvers), figsize=(4.2 * len(solvers), 4.2), squeeze=False)
+    for ax, s in zip(axes[0], solvers):
+        outcomes = s["outcome"]
+        for t in sorted(
+            range(len(outcomes)), key=lambda t: list(OUTCOMES).index(outcomes[t])
+        ):  # failures on top
+            measures = takewhile(lambda v: v is not None, s["history"][t]["measure"])  # null: non-finite
+            ys, colour = [math.log10(max(abs(v), 1e-16)) for v in measures], OUTCOMES[outcomes[t]]
+            failed = outcomes[t] != "converged"
+            ax.plot(range(len(ys)), ys, color=colour, linewidth=0.7, alpha=0.8 if failed else 0.35)
+            if failed and ys:  # where it ended
+                ax.plot(len(ys) - 1, ys[-1], marker="x", color=colour, markersize=5)
+        ax.axhline(math.log10(s["tolerance"]), color="black", linestyle="--", linewidth=0.8)
+        ax.set_title(s["solver"] + "\n" + ", ".join(f"{outcomes.count(o)} {o}" for o in OUTCOMES), fontsize=9)
+        measure = "KKT error" if s["solver"].startswith("kido") else "crocoddyl stop"
+        ax.set(xlabel="iteration", ylabel=f"log10 {measure}")
+        ax.grid(True, linewidth=0.3)
+    caption = f"{data['trials']} trials (seeds {data['seed']} + t), 7-DOF Panda, T = 1 s, N = 50, max "
+    caption += f"{data['max_iterations']} iterations; blue converged, orange stalled, red diverged; dashed: "
+    fig.suptitle(caption + "convergence threshold", fontsize=9)
+    save(fig, out)
+
+
+def constrained_table(data):
+    rows, by = data["cells"][0]["solvers"], {s["solver"]: s for s in data["cells"][0]["solvers"]}
+    torque, box = by["kido, torque limits"], by["crocoddyl BoxFDDP, torque box"]
+    none, everything = by["kido, no limits (reference)"], by["kido, torque, velocity and position limits"]
+    lines = []
+    for i in range(len(torque["cost"])):
+        cells = [
+            f"{r['iterations'][i]}{'' if r['converged'][i] else ' (not conv.)'} / {r['cost'][i]:.4f}"
+            for r in rows
+        ]
+        excess = [none["extra"]["violation_torque"][i], box["extra"]["violation_velocity"][i]]
+        gap = f"{100 * (box['cost'][i] / torque['cost'][i] - 1):+.2f}%"
+        lines.append(
+            [i, *cells, gap, *(f"{e:.3f}" for e in excess), f"{everything['extra']['barrier'][i]:.1e}"]
+        )
+    extra = [
+        "BoxFDDP cost vs kido torque",
+        "unconstrained torque excess (N m)",
+        "BoxFDDP velocity viol. (rad/s)",
+    ]
+    return "per state: iterations / final cost\n\n" + table(
+        ["state", *by, *extra, "kido final barrier"], lines
+    )
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("json", type=Path)
+    parser.add_argument("--out-prefix")
+    parser.add_argument("--table", action="store_true", help="print the tables of BENCHMARKS.md too")
+    args = parser.parse_args()
+    data = json.loads(args.json.read_text())
+    kind = data["benchmark"].split("_")[0]
+    stem = {"sweep": "fig1", "robustness": "robustness_fig2"}.get(kind, kind)
+    prefix = args.out_prefix or str(args.json.parent / (stem + ("_quick" if data["mode"] == "quick" else "")))
+    if kind == "sweep":
+        for threads in data["settings"]["threads"]:
+            sweep_bars(data, threads, f"{prefix}_threads{threads}.png")
+        sweep_ratios(data, f"{prefix}_ratios.png")
+    if kind == "robustness":
+        robustness_plot(data, f"{prefix}.png")
+    if args.table and kind in ("sweep", "constrained"):
+        print((sweep_table if kind == "sweep" else constrained_table)(data))
+
+
+if __name__ == "__main__":
+    main()

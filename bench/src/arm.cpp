@@ -1,0 +1,229 @@
+// kido's side of the arm problem, and the pinocchio algorithms the benchmark runs itself: the dynamics floor,
+// the forward-dynamics replay and the common trajectory (with croc.cpp, its only pinocchio-heavy unit).
+#include "arm.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <fstream>
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <random>
+#include <sstream>
+
+namespace bench {
+
+namespace {
+
+struct RobotSpec {
+  const char *name, *description, *urdf;  ///< urdf: below example-robot-data's robots/ (iiwa: given)
+  std::vector<std::string> locked;
+  int nv;
+};
+const RobotSpec kRobots[] = {
+    {"panda",
+     "Franka Panda (example-robot-data), panda_finger_joint1/2 locked",
+     "panda_description/urdf/panda.urdf",
+     {"panda_finger_joint1", "panda_finger_joint2"},
+     7},
+    {"iiwa", "KUKA LBR iiwa (the paper's arm; pybullet_data's kuka_iiwa/model.urdf)", "", {}, 7},
+    {"baxter",
+     "Rethink Baxter (example-robot-data), both 7-joint arms; head_pan and the 4 gripper fingers locked",
+     "baxter_description/urdf/baxter.urdf",
+     {"head_pan", "l_gripper_l_finger_joint", "l_gripper_r_finger_joint", "r_gripper_l_finger_joint",
+      "r_gripper_r_finger_joint"},
+     14},
+    {"talos",
+     "PAL Talos (example-robot-data talos_reduced.urdf) on a fixed base: 2x6 legs, 2 torso, 2x7 arms, "
+     "2 grippers, 2 head joints, none locked",
+     "talos_data/robots/talos_reduced.urdf",
+     {},
+     32}};
+
+}  // namespace
+
+Arm makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf,
+            const std::string& urdf) {
+  const RobotSpec* spec =
+      std::find_if(std::begin(kRobots), std::end(kRobots), [&](auto& r) { return r.name == name; });
+  if (spec == std::end(kRobots)) throw std::invalid_argument("unknown robot " + name);
+  Arm arm{name, spec->description, urdf, "", spec->locked, nullptr, {}, {}};
+  if (arm.urdf.empty()) arm.urdf = name == "iiwa" ? iiwa_urdf : robots_dir + "/" + spec->urdf;
+  if (arm.urdf.empty() || !std::ifstream(arm.urdf).good()) {
+    arm.missing = name == "iiwa" ? "no iiwa URDF (pybullet not importable in the venv; pass --iiwa-urdf PATH)"
+                                 : "no URDF '" + arm.urdf + "' (pass --robots-dir)";
+    return arm;
+  }
+  arm.robot = std::make_shared<kido::Robot>(kido::Robot::fromUrdfFile(arm.urdf, arm.locked_joints));
+  const int n = arm.robot->nv();
+  if (n != spec->nv) throw std::runtime_error(strf("%s: %d DOF, expected %d", name.c_str(), n, spec->nv));
+  arm.q_ref = VectorXd::NullaryExpr(n, [](Eigen::Index j) { return j % 2 ? M_PI / 2 : 0.0; });
+  arm.q_ref = arm.q_ref.cwiseMax(arm.robot->lowerPositionLimit()).cwiseMin(arm.robot->upperPositionLimit());
+  arm.u_ref = arm.robot->gravityTorque(arm.q_ref);
+  return arm;
+}
+
+J Arm::json() const {
+  return J::object("name", name, "robot", description, "urdf", urdf, "locked_joints", locked_joints, "nq",
+                   robot->nq(), "nv", robot->nv(), "joint_names", robot->jointNames(), "q_ref", q_ref,
+                   "u_ref", u_ref);
+}
+
+std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages) {
+  const kido::Robot& robot = *arm.robot;
+  const VectorXd ones = VectorXd::Ones(robot.nv());
+  auto problem = std::make_shared<kido::Problem>(arm.robot, 1.0, num_stages);
+  problem->addRunningCost(std::make_shared<kido::ConfigurationCost>(robot, ones, arm.q_ref));
+  problem->addRunningCost(std::make_shared<kido::VelocityCost>(robot, ones));
+  problem->addRunningCost(std::make_shared<kido::TorqueCost>(robot, 1e-3 * ones, arm.u_ref));
+  problem->addTerminalCost(std::make_shared<kido::ConfigurationCost>(robot, ones, arm.q_ref));
+  problem->addTerminalCost(std::make_shared<kido::VelocityCost>(robot, ones));
+  return problem;
+}
+
+std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed, double v_scale,
+                              double margin) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const VectorXd lo = robot.lowerPositionLimit().array() + margin,
+                 hi = robot.upperPositionLimit().array() - margin;
+  std::vector<State> states(count, {VectorXd(robot.nv()), VectorXd(robot.nv())});
+  for (State& s : states) {
+    for (int j = 0; j < robot.nv(); ++j) s.q0[j] = unit(rng);
+    for (int j = 0; j < robot.nv(); ++j) s.v0[j] = v_scale * unit(rng);
+    s.q0 = s.q0.cwiseMax(lo).cwiseMin(hi);
+  }
+  return states;
+}
+
+KidoRunner::KidoRunner(const std::string& runner_name, std::shared_ptr<kido::Problem> problem,
+                       const kido::SolverOptions& o)
+    : problem_(std::move(problem)), solver_(problem_, o) {
+  std::ostringstream s;
+  s << std::boolalpha << "kido::Solver: line_search " << o.line_search << ", exact_hessian "
+    << o.exact_hessian << ", switch_to_exact_hessian " << o.switch_to_exact_hessian << ", max_iterations "
+    << o.max_iterations << ", kkt_tolerance " << o.kkt_tolerance << ", threads " << o.threads << ", barrier "
+    << kido::toString(o.barrier_update) << " from " << o.barrier_init
+    << "; guess q_i = q0, v_i = v0, a_i = u_i = 0, multipliers 0; stop = KKT error (l2 norm)";
+  name = runner_name, settings = s.str(), tolerance = o.kkt_tolerance, threads = o.threads;
+}
+
+Solve KidoRunner::solve(const State& x) {
+  problem_->setInitialState(x.q0, x.v0);
+  solver_.initializeFromInitialState();
+  Solve s;
+  kido::SolverResult r;
+  const auto start = Clock::now();
+  try {
+    r = solver_.solve();
+  } catch (const std::exception& e) {
+    s.threw = true, s.reason = e.what();
+  }
+  s.ms = msSince(start);
+  s.iterations = r.iterations, s.cost = r.cost, s.stop = r.kkt_error, s.converged = r.converged();
+  s.status = s.threw ? "exception" : kido::toString(r.status);
+  if (!s.threw) s.reason = r.reason;
+  for (const kido::IterationStats& i : r.history)
+    s.history.push_back(
+        {i.kkt_error, i.cost, i.primal_residual, i.dual_residual, i.step_size, 0.0, i.time_ms});
+  s.initial_cost = s.history.empty() ? r.cost : s.history.front().cost;
+  s.healthy = r.status != kido::SolverStatus::NumericalFailure;
+  const kido::Solution& sol = solver_.solution();
+  for (const auto* xs : {&sol.q, &sol.v, &sol.a, &sol.u})
+    for (const VectorXd& v : *xs) s.healthy = s.healthy && v.allFinite();
+  if (r.barrier > 0) s.extra["barrier"] = r.barrier, s.extra["reported_violation"] = r.max_violation;
+  return s;
+}
+
+double KidoRunner::cost(const kido::Solution& trajectory) {
+  problem_->setInitialState(trajectory.q.front(), trajectory.v.front());
+  solver_.setInitialGuess(trajectory);
+  solver_.evaluate();
+  return solver_.cost();
+}
+
+Floor::Floor(const pinocchio::Model& m, unsigned seed) : model(m), data(m) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  auto draw = [&](double scale) {
+    return VectorXd(scale * VectorXd::NullaryExpr(m.nv, [&] { return unit(rng); }));
+  };
+  for (int k = 0; k < 64; ++k) {  // q uniform within the limits, v and a uniform in [-10, 10]
+    q.emplace_back(m.nq);
+    for (int j = 0; j < m.nq; ++j) {
+      const double lo = m.lowerPositionLimit[j], hi = m.upperPositionLimit[j];
+      q.back()[j] =
+          std::isfinite(lo) && std::isfinite(hi) ? lo + 0.5 * (unit(rng) + 1.0) * (hi - lo) : unit(rng);
+    }
+    v.push_back(draw(10)), a.push_back(draw(10));
+  }
+  // Entries outside the kinematic tree's sparsity are never written by the derivatives (toolchain.md).
+  data.dtau_dq.setZero(), data.dtau_dv.setZero(), data.M.setZero();
+}
+
+void Floor::sample(int batches, int calls) {
+  auto time = [&](auto call) {  // us per call, over `calls` calls on successive states
+    const auto start = Clock::now();
+    for (int k = 0; k < calls; ++k) call((next + k) % q.size());
+    return 1e3 * msSince(start) / calls;
+  };
+  for (int b = 0; b < batches; ++b, next += calls) {
+    rnea_us.push_back(
+        time([&](std::size_t i) { sink += pinocchio::rnea(model, data, q[i], v[i], a[i])[0]; }));
+    derivatives_us.push_back(time([&](std::size_t i) {
+      pinocchio::computeRNEADerivatives(model, data, q[i], v[i], a[i]);
+      sink += data.dtau_dq(0, 0);
+    }));
+  }
+  if (!std::isfinite(sink)) rnea_us.back() = NAN;
+}
+
+Replay replay(const pinocchio::Model& model, const kido::Solution& s, double kkt) {
+  pinocchio::Data data(model);
+  const double dt = 1.0 / s.numStages();
+  auto step = [&](const VectorXd& q, const VectorXd& v, const VectorXd& u, VectorXd& q_next,
+                  VectorXd& v_next) {
+    const VectorXd a = pinocchio::aba(model, data, q, v, u);
+    q_next = pinocchio::integrate(model, q, (dt * v).eval());  // q_next may be q, v_next may be v
+    v_next = v + dt * a;
+  };
+  auto distance = [](const VectorXd& q, const VectorXd& v, const VectorXd& q_to, const VectorXd& v_to) {
+    const double d = std::max((q - q_to).lpNorm<Eigen::Infinity>(), (v - v_to).lpNorm<Eigen::Infinity>());
+    return std::isfinite(d) ? d : INFINITY;
+  };
+  Replay r;
+  VectorXd q = s.q.front(), v = s.v.front(), q1, v1;
+  for (int i = 0; i < s.numStages(); ++i) {
+    step(q, v, s.u[i], q, v);
+    r.rollout = std::max(r.rollout, distance(q, v, s.q[i + 1], s.v[i + 1]));
+    step(s.q[i], s.v[i], s.u[i], q1, v1);
+    const double defect = distance(q1, v1, s.q[i + 1], s.v[i + 1]);
+    pinocchio::computeMinverse(model, data, s.q[i]);  // the upper triangle
+    const Eigen::MatrixXd minv = data.Minv.selfadjointView<Eigen::Upper>();
+    const double norm = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(minv, Eigen::EigenvaluesOnly)
+                            .eigenvalues()
+                            .cwiseAbs()
+                            .maxCoeff();
+    r.one_step = std::max(r.one_step, defect);
+    r.ratio = std::max(r.ratio, defect / ((1.0 + norm) * kkt + 1e-12));
+  }
+  return r;
+}
+
+kido::Solution commonTrajectory(const Arm& arm, const VectorXd& q0, int num_stages, unsigned seed) {
+  const pinocchio::Model& model = arm.robot->model();
+  pinocchio::Data data(model);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  kido::Solution sol(model.nq, model.nv, num_stages);
+  for (int i = 0; i <= num_stages; ++i) {
+    sol.q[i] = q0 + (static_cast<double>(i) / num_stages) * (arm.q_ref - q0);
+    sol.v[i] = VectorXd::NullaryExpr(model.nv, [&] { return 2.0 * unit(rng); });
+    if (i == num_stages) break;
+    sol.a[i] = VectorXd::NullaryExpr(model.nv, [&] { return 5.0 * unit(rng); });
+    sol.u[i] = pinocchio::rnea(model, data, sol.q[i], sol.v[i], sol.a[i]);
+  }
+  return sol;
+}
+
+}  // namespace bench

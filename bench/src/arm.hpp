@@ -1,0 +1,63 @@
+#pragma once
+// The fixed-base arm problem every experiment solves (the paper's costs (28)/(29)) and kido's side of it: the
+// robots, initial states, kido's problem and runner, and the checks that replay a trajectory through
+// pinocchio's own dynamics (compiled here, not inside libkido or libcrocoddyl).
+#include "harness.hpp"
+
+namespace bench {
+
+/// A robot and the problem's references: q_ref_j = 0 (j even), pi/2 (j odd) clipped into the joint limits,
+/// u_ref = g(q_ref). Running dt (0.5|q - q_ref|^2 + 0.5|v|^2 + 0.5e-3|u - u_ref|^2), terminal 0.5|q_N -
+/// q_ref|^2
+/// + 0.5|v_N|^2.
+struct Arm {
+  std::string name, description, urdf, missing;  ///< missing: why there is no URDF (then no robot)
+  std::vector<std::string> locked_joints;
+  std::shared_ptr<kido::Robot> robot;
+  VectorXd q_ref, u_ref;
+  J json() const;
+};
+/// panda (7 DOF), iiwa (7, the paper's arm, from `iiwa_urdf`), baxter (14), talos (32): example-robot-data's
+/// URDFs in `robots_dir`, fixed base, joints locked at the neutral configuration; `urdf` overrides the file.
+Arm makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf = "",
+            const std::string& urdf = "");
+std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages);  ///< T = 1 s
+/// `count` states from mt19937(seed), each: nv draws of q uniform in [-1, 1] clipped into the limits shrunk
+/// by `margin`, then nv draws of v uniform in [-v_scale, v_scale].
+std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed, double v_scale,
+                              double margin = 0);
+
+/// kido::Solver, initialised as in the paper (q_i = q0, v_i = v0, a_i = u_i = 0, multipliers 0).
+class KidoRunner : public Runner {
+ public:
+  KidoRunner(const std::string& name, std::shared_ptr<kido::Problem> problem,
+             const kido::SolverOptions& options);
+  Solve solve(const State& x) override;
+  kido::Solution trajectory() const override { return solver_.solution(); }
+  double cost(const kido::Solution& trajectory) override;
+
+ private:
+  std::shared_ptr<kido::Problem> problem_;
+  kido::Solver solver_;
+};
+
+/// A trajectory against pinocchio::aba driven by its torques u_i with kido's explicit Euler q+ = q (+) dt v,
+/// v+ = v + dt aba(q, v, u) (inf-norms over q and v, maxima over the stages).
+struct Replay {
+  double rollout = 0;   ///< one open-loop simulation from (q_0, v_0)
+  double one_step = 0;  ///< one step from each (q_i, v_i, u_i) against (q_i+1, v_i+1)
+  /// max_i one-step defect / ((1 + |M(q_i)^-1|_2) kkt + 1e-12): at most 1 when the trajectory satisfies the
+  /// dynamics to within the KKT error, since defect_i <= |(4)| + |M^-1| |dt (ID - u)|.
+  double ratio = 0;
+};
+Replay replay(const pinocchio::Model& model, const kido::Solution& s, double kkt);
+/// The replay check: one-step defect <= 1e-8 and rollout <= 1e-4. The rollout amplifies the ~1e-14 one-step
+/// defects through N steps of unstable dynamics (~2e-6 on Talos at N = 100): it only catches gross errors.
+constexpr double kOneStepTolerance = 1e-8, kRolloutTolerance = 1e-4;
+inline bool replayPasses(const Replay& r) {
+  return r.one_step <= kOneStepTolerance && r.rollout <= kRolloutTolerance;
+}
+/// A smooth, deliberately infeasible trajectory: q from q0 to q_ref, random v and a, u = ID(q, v, a).
+kido::Solution commonTrajectory(const Arm& arm, const VectorXd& q0, int num_stages, unsigned seed);
+
+}  // namespace bench

@@ -1,0 +1,195 @@
+// The constrained arm (issue 4): the sweep's Panda (7 DOF), costs (28)/(29), T = 1 s, N = 50, from fixed
+// random initial states, with torque limits the unconstrained optimum violates. Rows: kido with torque,
+// velocity and position limits; kido with the torque limits only; crocoddyl 3.2.1 BoxFDDP with the same
+// torque box (all that crocoddyl can express), at its default th_stop and at 1e-14; kido without limits, the
+// reference.
+#include <cstdio>
+#include <random>
+
+#include "croc.hpp"
+
+namespace bench {
+
+namespace {
+
+enum Limited { None, Torque, All };  ///< which limits a row's problem carries
+struct Limits {
+  VectorXd torque, velocity, peak_torque, peak_velocity, gravity_peak;
+};
+constexpr double kVScale = 1.0, kMargin = 0.05;  ///< v0 in [-1, 1]; q0 at least 0.05 rad inside the limits
+
+/// From the unconstrained optimum of the first 5 states (whatever --states: quick mode solves the same
+/// instance): torque = max(0.5 x its peak |u_j|, 1.2 x the largest |g_j(q)| over 2000 random configurations
+/// within the limits, the states' and q_ref); velocity = max(0.6 x its peak |v_j|, 1.25 x v_scale), at most
+/// the URDF's.
+Limits calibrate(const Arm& arm, unsigned seed) {
+  const kido::Robot& robot = *arm.robot;
+  const int n = robot.nv();
+  Limits l{{}, {}, VectorXd::Zero(n), VectorXd::Zero(n), robot.gravityTorque(arm.q_ref).cwiseAbs()};
+  KidoRunner unconstrained("", armProblem(arm, 50), {});
+  for (const State& s : drawStates(robot, 5, seed, kVScale, kMargin)) {
+    const Solve r = unconstrained.solve(s);
+    if (!r.converged) throw std::runtime_error("unconstrained calibration solve failed: " + r.reason);
+    const kido::Solution sol = unconstrained.trajectory();
+    for (const VectorXd& u : sol.u) l.peak_torque = l.peak_torque.cwiseMax(u.cwiseAbs());
+    for (const VectorXd& v : sol.v) l.peak_velocity = l.peak_velocity.cwiseMax(v.cwiseAbs());
+    l.gravity_peak = l.gravity_peak.cwiseMax(robot.gravityTorque(s.q0).cwiseAbs());
+  }
+  std::mt19937 rng(seed + 1);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const VectorXd lo = robot.lowerPositionLimit(), hi = robot.upperPositionLimit();
+  for (int k = 0; k < 2000; ++k) {
+    VectorXd q(robot.nq());
+    for (int j = 0; j < robot.nq(); ++j) q[j] = lo[j] + unit(rng) * (hi[j] - lo[j]);
+    l.gravity_peak = l.gravity_peak.cwiseMax(robot.gravityTorque(q).cwiseAbs());
+  }
+  l.torque = (0.5 * l.peak_torque).cwiseMax(1.2 * l.gravity_peak);
+  l.velocity = (0.6 * l.peak_velocity)
+                   .cwiseMax(VectorXd::Constant(n, 1.25 * kVScale))
+                   .cwiseMin(robot.upperVelocityLimit());
+  return l;
+}
+
+std::shared_ptr<kido::Problem> problem(const Arm& arm, const Limits& l, Limited limited) {
+  const kido::Robot& robot = *arm.robot;
+  auto p = armProblem(arm, 50);
+  if (limited != None)
+    p->addRunningConstraint(std::make_shared<kido::TorqueLimits>(robot, -l.torque, l.torque));
+  if (limited != All) return p;
+  p->addRunningConstraint(std::make_shared<kido::VelocityLimits>(robot, -l.velocity, l.velocity));
+  p->addRunningConstraint(std::make_shared<kido::PositionLimits>(robot));
+  p->addTerminalConstraint(std::make_shared<kido::PositionLimits>(robot));
+  return p;
+}
+
+/// Largest amount outside [lower, upper] over ys[0 .. count).
+double outside(const std::vector<VectorXd>& ys, std::size_t count, const VectorXd& lower,
+               const VectorXd& upper) {
+  double worst = 0;
+  for (std::size_t i = 0; i < std::min(count, ys.size()); ++i)
+    worst = std::max({worst, (ys[i] - upper).maxCoeff(), (lower - ys[i]).maxCoeff()});
+  return std::isfinite(worst) ? worst : INFINITY;
+}
+
+}  // namespace
+
+int runConstrained(Options& o) {
+  const bool quick = o.flag("quick");
+  const int states_count = o.integer("states", quick ? 2 : 5);
+  const int repeats = o.integer("repeats", quick ? 2 : 20);
+  const int max_iterations = o.integer("max-iterations", 300);
+  const unsigned seed = o.integer("seed", 20210530);
+  const std::string json = o.json("constrained", quick);
+  const Arm arm = makeArm("panda", o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR));
+  o.finish();
+  if (!arm.robot) throw std::invalid_argument(arm.missing);
+  if (states_count < 1 || repeats < 1 || max_iterations < 1)
+    throw std::invalid_argument("--states, --repeats and --max-iterations must be >= 1");
+  const std::string load_start = loadAverage();
+  std::printf(
+      "kido constrained arm (issue 4): panda (7 DOF, fingers locked), costs (28)/(29), T = 1 s, N = 50;\n"
+      "%s mode, %d states (seed %u), %d repeats, max %d iterations, 1 thread\n",
+      quick ? "quick" : "full", states_count, seed, repeats, max_iterations);
+  printMachine();
+  const Limits l = calibrate(arm, seed);
+  const std::vector<State> states = drawStates(*arm.robot, states_count, seed, kVScale, kMargin);
+  for (const State& s : states)
+    if ((s.v0.cwiseAbs().array() >= l.velocity.array()).any())
+      throw std::runtime_error("an initial velocity is not strictly inside the velocity limits");
+
+  // --- the rows -----------------------------------------------------------------------------------------
+  std::vector<std::unique_ptr<Runner>> rows;
+  std::vector<Limited> limited;  // kido rows: their limits; crocoddyl's rows: Torque
+  std::vector<bool> is_kido;
+  auto kido = [&](const char* name, Limited which) {
+    kido::SolverOptions options;
+    options.kkt_tolerance = 1e-8, options.max_iterations = max_iterations, options.threads = 1;
+    rows.push_back(std::make_unique<KidoRunner>(name, problem(arm, l, which), options));
+    limited.push_back(which), is_kido.push_back(true);
+  };
+  auto box = [&](const char* name, double th_stop) {
+    CrocSpec spec{&arm, 50, 1, max_iterations, false, l.torque, th_stop};
+    rows.push_back(makeCroc(name, CrocMethod::BoxFDDP, spec));
+    limited.push_back(Torque), is_kido.push_back(false);
+  };
+  kido("kido, torque, velocity and position limits", All);
+  kido("kido, torque limits", Torque);
+  box("crocoddyl BoxFDDP, torque box", 0);
+  box("crocoddyl BoxFDDP, torque box, th_stop 1e-14", 1e-14);
+  kido("kido, no limits (reference)", None);
+
+  // --- every solve: its trajectory against every limit (torque and velocity at i < N, position at i <= N)
+  // ----
+  auto after = [&](std::size_t k, std::size_t, Solve& s) {
+    const kido::Solution t = rows[k]->trajectory();
+    const std::size_t N = t.u.size();
+    s.extra["violation_torque"] = outside(t.u, N, -l.torque, l.torque);
+    s.extra["violation_velocity"] = outside(t.v, N, -l.velocity, l.velocity);
+    s.extra["violation_position"] =
+        outside(t.q, N + 1, arm.robot->lowerPositionLimit(), arm.robot->upperPositionLimit());
+    if (!is_kido[k]) return;
+    const Replay r = replay(arm.robot->model(), t, s.stop);
+    s.extra["one_step_defect"] = r.one_step, s.extra["one_step_ratio"] = r.ratio;
+  };
+  std::vector<Runner*> runners;
+  for (const auto& r : rows) runners.push_back(r.get());
+  Timing timing;  // one untimed warm-up solve per row, then `repeats` rounds of every (state, row)
+  timing.min_repeats = timing.max_repeats = repeats;
+  const std::vector<Cell> cells = {runCell({"panda", 7, 50, 1, states}, runners, timing, nullptr, after)};
+  const Cell& cell = cells.front();
+
+  // --- the checks ---------------------------------------------------------------------------------------
+  Checks c;
+  double excess =
+      INFINITY;  // by how much the unconstrained optimum exceeds the torque limits, min over states
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Series& row = cell.series[k];
+    c.add("every row: same iterations, cost and status in every repeat (1 = not)", 0, !row.deterministic,
+          row.deterministic, row.deterministic ? "" : row.name);
+    for (std::size_t i = 0; i < row.solves.size(); ++i) {
+      const Solve& s = row.solves[i];
+      auto x = [&](const char* key) { return s.extra.count(key) ? s.extra.at(key) : NAN; };
+      if (!is_kido[k]) {
+        c.add("crocoddyl BoxFDDP: violation of its own torque box", 1e-12, x("reported_violation"),
+              x("reported_violation") <= 1e-12);
+        continue;
+      }
+      if (s.converged) {
+        c.add("kido rows: aba explicit-Euler one-step defect / its bound from the KKT error", 1,
+              x("one_step_ratio"), x("one_step_ratio") <= 1);
+        c.add("kido rows: aba explicit-Euler one-step defect, |.|_inf over stages", kOneStepTolerance,
+              x("one_step_defect"), x("one_step_defect") <= kOneStepTolerance);
+      }
+      if (limited[k] == None) {
+        if (i < 5) excess = std::min(excess, x("violation_torque"));
+        continue;
+      }
+      const double own =
+          limited[k] == All
+              ? std::max({x("violation_torque"), x("violation_velocity"), x("violation_position")})
+              : x("violation_torque");
+      c.add("constrained kido rows: converged from every state (1 = a failure)", 0, !s.converged,
+            s.converged);
+      c.add("constrained kido rows: final KKT error", 1e-8, s.stop, s.stop <= 1e-8);
+      c.add("constrained kido rows: violation of their own bounds, every stage", 1e-8, own, own <= 1e-8);
+      const double gap = std::abs(x("reported_violation") - own);
+      c.add("constrained kido rows: |SolverResult::max_violation - measured here|", 1e-8, gap, gap <= 1e-8);
+    }
+  }
+  c.add(
+      "unconstrained kido: by how much it exceeds the torque limits, min over the calibration states (> tol)",
+      1e-2, excess, excess > 1e-2);
+  const J limits =
+      J::object("torque", l.torque, "velocity", l.velocity, "position_lower", arm.robot->lowerPositionLimit(),
+                "position_upper", arm.robot->upperPositionLimit(), "unconstrained_peak_torque", l.peak_torque,
+                "gravity_peak", l.gravity_peak, "unconstrained_peak_velocity", l.peak_velocity);
+  const J instance = J::object("urdf", arm.urdf, "nv", 7, "N", 50, "T", 1.0, "seed", seed, "v_scale", kVScale,
+                               "position_margin", kMargin, "torque_fraction", 0.5, "gravity_margin", 1.2,
+                               "velocity_fraction", 0.6, "velocity_margin", 1.25, "q_ref", arm.q_ref, "u_ref",
+                               arm.u_ref, "limits", limits);
+  const J fields = J::object("benchmark", "constrained_issue4", "mode", quick ? "quick" : "full", "instance",
+                             instance, "repeats", repeats, "max_iterations", max_iterations);
+  return finishRun(json, fields, cells, c, load_start);
+}
+
+}  // namespace bench

@@ -1,0 +1,238 @@
+#include "harness.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace bench {
+
+double msSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+std::string strf(const char* format, ...) {
+  char buf[1024];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  return buf;
+}
+
+Summary summarize(std::vector<double> v) {
+  if (v.empty()) return {};
+  std::sort(v.begin(), v.end());
+  auto quantile = [&](double p) {
+    const double pos = p * static_cast<double>(v.size() - 1);
+    const std::size_t lo = static_cast<std::size_t>(pos), hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  };
+  return {v.size(), quantile(0.5), quantile(0.25), quantile(0.75), v.front(), v.back()};
+}
+
+J::J(const std::string& s) : text("\"") {
+  for (char c : s)
+    text += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c >= 0 && c < 32 ? ' ' : c);
+  text += "\"";
+}
+J::J(const Summary& s)
+    : J(object("count", s.count, "median", s.median, "q1", s.q1, "q3", s.q3, "min", s.min, "max", s.max)) {}
+std::string J::number(double x) {
+  std::ostringstream o;
+  o.precision(10);
+  o << x;
+  return std::isfinite(x) ? o.str() : "null";
+}
+
+const Series& Cell::of(const std::string& runner) const {
+  for (const Series& s : series)
+    if (s.name == runner) return s;
+  throw std::logic_error("no solver " + runner + " in the cell");
+}
+
+Summary Series::summary(bool per_iteration, bool converged_only) const {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < ms.size(); ++i)
+    for (double t : ms[i])
+      if (!converged_only || solves[i].converged)
+        out.push_back(per_iteration ? t / std::max(1, solves[i].iterations) : t);
+  return summarize(out);
+}
+
+namespace {
+
+/// converged; diverged: an exception, non-finite values, a numerical failure, or a final cost above 1e3 x the
+/// initial guess's; stalled: any other end (for the reason the runner gave).
+void classify(Solve& s) {
+  for (const Iterate& i : s.history)
+    s.healthy = s.healthy && std::isfinite(i.measure) && std::isfinite(i.cost);
+  s.healthy = s.healthy && std::isfinite(s.cost) && std::isfinite(s.stop);
+  const bool blow_up = s.cost > 1e3 * s.initial_cost;
+  s.outcome = s.converged ? "converged" : s.threw || !s.healthy || blow_up ? "diverged" : "stalled";
+  if (s.converged) return;
+  if (s.threw)
+    s.reason = "exception: " + s.reason;
+  else if (!s.healthy)
+    s.reason = "non-finite values or numerical failure (" + s.status + ": " + s.reason + ")";
+  else if (blow_up)
+    s.reason = strf("cost blow-up: final cost %g > 1000 x initial cost %g", s.cost, s.initial_cost);
+}
+
+std::string fmt(const Summary& s, int digits) {
+  return s.count ? strf("%.*f [%.*f-%.*f] (%.*f-%.*f)", digits, s.median, digits, s.q1, digits, s.q3, digits,
+                        s.min, digits, s.max)
+                 : "-";
+}
+
+void print(const Cell& c) {
+  std::printf("\n%s (%d DOF), N = %d, %d thread(s): %d repeat(s) x %zu state(s), load %s -> %s",
+              c.name.c_str(), c.nv, c.N, c.threads, c.repeats, c.states.size(), c.load_start.c_str(),
+              c.load_end.c_str());
+  std::printf(std::isfinite(c.floor_ms) ? ", floor %.4f ms\n" : "\n", c.floor_ms);
+  for (const Series& s : c.series) {
+    int n[3] = {0, 0, 0};
+    std::vector<double> iterations;
+    std::map<std::string, double> worst;  // the extra figures' maxima
+    for (const Solve& r : s.solves) {
+      ++n[r.outcome == "converged" ? 0 : r.outcome == "diverged" ? 1 : 2];
+      if (r.converged) iterations.push_back(r.iterations);
+      for (const auto& [key, x] : r.extra)
+        worst[key] = std::max(worst.count(key) ? worst[key] : -INFINITY, x);
+    }
+    std::printf(
+        "  %s%s: converged %d/%zu, diverged %d, stalled %d; converged: iterations %s, solve ms %s; %.4f ms "
+        "per iteration (median)",
+        s.name.c_str(), s.deterministic ? "" : " (not the same in every repeat)", n[0], s.solves.size(), n[1],
+        n[2], fmt(summarize(iterations), 0).c_str(), fmt(s.summary(false, true), 2).c_str(),
+        s.summary(true).median);
+    for (const auto& [key, x] : worst) std::printf("; max %s %.2e", key.c_str(), x);
+    std::printf("\n");
+    for (std::size_t i = 0; i < s.solves.size(); ++i)
+      if (const Solve& r = s.solves[i]; !r.converged)
+        std::printf("    %s, state %zu: %s after %d iterations, stop %.3e, cost %.6g: %s\n",
+                    r.outcome.c_str(), i, r.status.c_str(), r.iterations, r.stop, r.cost, r.reason.c_str());
+  }
+}
+
+}  // namespace
+
+Cell runCell(Cell cell, const std::vector<Runner*>& runners, const Timing& t, Floor* floor,
+             const AfterSolve& after) {
+  for (const Runner* r : runners) cell.series.push_back({r->name, r->settings, r->tolerance, {}, {}, true});
+  cell.load_start = loadAverage();
+  auto round = [&](int repeat) {
+    for (std::size_t s = 0; s < cell.states.size(); ++s)
+      for (std::size_t k = 0; k < runners.size(); ++k) {
+        Solve r = runners[k]->solve(cell.states[s]);
+        Series& out = cell.series[k];
+        if (repeat == 0) {
+          classify(r);
+          if (after) after(k, s, r);
+          out.solves.push_back(r);
+          out.ms.emplace_back();
+        }
+        const Solve& first = out.solves[s];
+        out.deterministic &=
+            first.iterations == r.iterations && first.cost == r.cost && first.status == r.status;
+        out.ms[s].push_back(r.ms);
+      }
+  };
+  auto sampleFloor = [&] {
+    if (!floor) return;
+    // After a 2-thread solve the OpenMP worker spins on the other CPU for a while: let it settle first.
+    if (cell.threads > 1) std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    floor->sample(t.floor_batches, 50);
+  };
+  if (t.warmup)
+    for (Runner* r : runners) r->solve(cell.states.front());
+  sampleFloor();
+  const auto start = Clock::now();
+  round(0);
+  const double round_s = msSince(start) / 1e3;
+  cell.repeats = round_s > 0 ? static_cast<int>(std::ceil(t.budget_s / round_s)) : t.max_repeats;
+  cell.repeats = std::max(1, std::min(t.max_repeats, std::max(t.min_repeats, cell.repeats)));
+  for (int repeat = 1; repeat < cell.repeats; ++repeat) {
+    sampleFloor();
+    round(repeat);
+  }
+  if (floor) {
+    cell.floor_rnea = summarize(floor->rnea_us), cell.floor_derivatives = summarize(floor->derivatives_us);
+    cell.floor_ms = cell.N * (cell.floor_rnea.median + cell.floor_derivatives.median) / 1e3;
+  }
+  cell.load_end = loadAverage();
+  print(cell);
+  return cell;
+}
+
+void Checks::add(const std::string& name, double tolerance, double value, bool pass, const std::string& note,
+                 bool gate) {
+  auto it = std::find_if(list_.begin(), list_.end(), [&](const Check& c) { return c.name == name; });
+  if (it == list_.end()) it = list_.insert(list_.end(), {name, tolerance, -INFINITY, true, gate, {}});
+  it->worst = std::max(it->worst, std::isnan(value) ? INFINITY : value);
+  it->ok = it->ok && pass;
+  if (!note.empty()) it->notes.push_back(note);
+}
+
+bool Checks::report() const {
+  bool ok = true;
+  for (bool gates : {true, false}) {
+    std::printf(gates ? "\nchecks (never timing; a failure makes the exit status 1):\n"
+                      : "\ngoals (timing: reported, never asserted):\n");
+    for (const Check& c : list_) {
+      if (c.gate != gates) continue;
+      std::printf("  %-4s %s: worst %.3e (tolerance %.1e)\n",
+                  c.ok ? (gates ? "ok" : "MET") : (gates ? "FAIL" : "NOT"), c.name.c_str(), c.worst,
+                  c.tolerance);
+      for (const std::string& n : c.notes) std::printf("         %s\n", n.c_str());
+      ok = ok && (c.ok || !gates);
+    }
+  }
+  return ok;
+}
+
+J Checks::json(bool gates) const {
+  std::vector<J> out;
+  for (const Check& c : list_)
+    if (c.gate == gates)
+      out.push_back(J::object("name", c.name, "worst", c.worst, "tolerance", c.tolerance, "ok", c.ok, "notes",
+                              c.notes));
+  return out;
+}
+
+bool Options::flag(const std::string& name) {
+  const std::size_t i = std::find(args_.begin(), args_.end(), "--" + name) - args_.begin();
+  if (i < args_.size()) used_[i] = true;
+  return i < args_.size();
+}
+std::string Options::text(const std::string& name, const std::string& fallback) {
+  const std::size_t i = std::find(args_.begin(), args_.end(), "--" + name) - args_.begin();
+  if (i >= args_.size()) return fallback;
+  if (i + 1 == args_.size()) throw std::invalid_argument("--" + name + " needs a value");
+  used_[i] = used_[i + 1] = true;
+  return args_[i + 1];
+}
+double Options::number(const std::string& name, double fallback) {
+  const std::string value = text(name, "");
+  return value.empty() ? fallback : std::stod(value);
+}
+std::vector<std::string> Options::list(const std::string& name, const std::string& fallback) {
+  std::vector<std::string> out;
+  std::stringstream in(text(name, fallback));
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+std::string Options::json(const std::string& experiment, bool quick) {
+  return text("json",
+              std::string(KIDO_BENCH_OUT_DIR) + "/bench_" + experiment + (quick ? "_quick" : "") + ".json");
+}
+void Options::finish() const {
+  for (std::size_t i = 0; i < args_.size(); ++i)
+    if (!used_[i]) throw std::invalid_argument("unknown or misplaced argument " + args_[i]);
+}
+
+}  // namespace bench

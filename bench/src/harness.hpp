@@ -1,0 +1,182 @@
+#pragma once
+// The benchmark harness, shared by every experiment. A solver is a Runner (kido's or crocoddyl's, one
+// interface); a cell runs several runners over the same initial states, interleaved, with warm-up, a time
+// budget and the dynamics floor sampled between its repeats; checks go into one registry that sets the exit
+// status; everything ends up in one JSON file, which bench/plot.py plots.
+#include <Eigen/Core>
+#include <chrono>
+#include <functional>
+#include <kido/kido.hpp>
+#include <map>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace bench {
+
+using Eigen::VectorXd;
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point start);
+std::string strf(const char* format, ...) __attribute__((format(printf, 1, 2)));  ///< printf to a string
+
+/// Median, quartiles and range (linear interpolation between order statistics).
+struct Summary {
+  std::size_t count = 0;
+  double median = 0, q1 = 0, q3 = 0, min = 0, max = 0;
+};
+Summary summarize(std::vector<double> values);
+
+/// A JSON value, rendered as it is built: numbers (non-finite: null), strings, booleans, arrays of anything
+/// convertible, objects J::object("key", value, "key", value, ...).
+struct J {
+  std::string text = "{}";
+  J() = default;  ///< an empty object
+  J(const char* s) : J(std::string(s)) {}
+  J(const std::string& s);
+  J(bool b) : text(b ? "true" : "false") {}
+  template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
+  J(T x) : text(number(static_cast<double>(x))) {}
+  J(const Summary& s);
+  J(const VectorXd& v) : J(std::vector<double>(v.data(), v.data() + v.size())) {}
+  template <class T>
+  J(const std::vector<T>& v) : text("[") {
+    for (std::size_t i = 0; i < v.size(); ++i) text += (i ? ", " : "") + J(v[i]).text;
+    text += "]";
+  }
+  template <class... KeyValues>
+  static J object(const KeyValues&... members) {
+    return J().add(members...);
+  }
+  J& add() { return *this; }
+  template <class V, class... Rest>
+  J& add(const std::string& key, const V& value, const Rest&... rest) {
+    text.insert(text.size() - 1, (text.size() > 2 ? ", " : "") + J(key).text + ": " + J(value).text);
+    return add(rest...);
+  }
+  static std::string number(double x);
+};
+
+/// One iterate of a solve (iterate 0: the initial guess) and one solve, as every solver reports them.
+struct Iterate {
+  double measure, cost, feasibility, gradient, step, regularisation, time_ms;
+};
+struct Solve {
+  double ms = 0;  ///< wall time of the solver's solve() alone
+  int iterations = 0;
+  double cost = 0, initial_cost = NAN, stop = 0;  ///< stop: kido's KKT error, crocoddyl's stopping value
+  bool converged = false, threw = false, healthy = true;  ///< healthy: finite, no numerical failure
+  std::string status, reason, outcome;                    ///< outcome: converged, diverged or stalled
+  std::vector<Iterate> history;                           ///< if the runner records it
+  std::map<std::string, double> extra;                    ///< the experiment's own figures, into the JSON
+};
+struct State {
+  VectorXd q0, v0;
+};
+
+class Runner {
+ public:
+  virtual ~Runner() = default;
+  virtual Solve solve(const State& x) = 0;
+  /// q, v (N + 1) and u (N) of the last solve; a instead of u for crocoddyl's inverse-dynamics model.
+  virtual kido::Solution trajectory() const = 0;
+  /// The cost this solver's problem assigns to a trajectory (q, v, a and u set).
+  virtual double cost(const kido::Solution& trajectory) = 0;
+  std::string name, settings;  ///< settings: what was set, what was left at the defaults, the initial guess
+  double tolerance = 0;        ///< its convergence threshold on Solve::stop
+  int threads = 1;             ///< as the solver itself reports it
+};
+
+/// Per-call times (us) of RNEA and its derivatives on 64 random states, one pinocchio::Data (hot caches): the
+/// floor of an inverse-dynamics iteration is N (t_RNEA + t_dRNEA). In dynamics.cpp.
+struct Floor {
+  Floor(const pinocchio::Model& model, unsigned seed);
+  void sample(int batches, int calls_per_batch);
+  const pinocchio::Model& model;
+  pinocchio::Data data;
+  std::vector<VectorXd> q, v, a;
+  std::vector<double> rnea_us, derivatives_us;
+  std::size_t next = 0;
+  double sink = 0;  ///< keeps the calls observable to the optimiser
+};
+
+/// How a cell is timed: repeats = budget / (time of the first repeat), clamped to [min, max].
+struct Timing {
+  bool warmup = true;  ///< one untimed solve of every runner from the first state
+  int min_repeats = 1, max_repeats = 1;
+  double budget_s = 0;
+  int floor_batches = 0;  ///< per repeat, 50 calls each
+};
+/// One runner over a cell's states.
+struct Series {
+  std::string name, settings;
+  double tolerance = 0;
+  std::vector<Solve> solves;            ///< per state: the first timed repeat
+  std::vector<std::vector<double>> ms;  ///< per state, per repeat
+  bool deterministic = true;            ///< iterations, cost and status the same in every repeat
+  Summary summary(bool per_iteration, bool converged_only = false) const;  ///< of the solve times
+};
+struct Cell {
+  std::string name;  ///< the case (robot)
+  int nv = 0, N = 0, threads = 1;
+  std::vector<State> states;
+  std::vector<Series> series;  ///< one per runner, in their order
+  int repeats = 0;
+  std::string load_start, load_end;
+  Summary floor_rnea, floor_derivatives;
+  double floor_ms = NAN;  ///< N (median t_RNEA + median t_dRNEA)
+  const Series& of(const std::string& runner) const;
+};
+/// Called after every recorded solve (the first repeat), before the next solve: checks read the trajectory.
+using AfterSolve = std::function<void(std::size_t runner, std::size_t state, Solve& solve)>;
+/// For each repeat, for each state, every runner in turn; the floor (if any) sampled before each repeat.
+/// Prints a line per runner: outcomes, iterations and times of the converged solves, the extra figures'
+/// maxima.
+Cell runCell(Cell cell, const std::vector<Runner*>& runners, const Timing& timing, Floor* floor = nullptr,
+             const AfterSolve& after = {});
+
+/// Correctness checks (gates: a failure makes the exit status 1) and goals (timing: reported, never
+/// asserted).
+class Checks {
+ public:
+  /// One more value of `name`: its worst is the largest value; it passes while every value passed.
+  void add(const std::string& name, double tolerance, double value, bool pass, const std::string& note = "",
+           bool gate = true);
+  bool report() const;  ///< prints them; true if every gate passed
+  J json(bool gates) const;
+
+ private:
+  struct Check {
+    std::string name;
+    double tolerance, worst;
+    bool ok, gate;
+    std::vector<std::string> notes;
+  };
+  std::vector<Check> list_;
+};
+
+/// The command line: --name value pairs and --flags; finish() rejects what no experiment read.
+class Options {
+ public:
+  Options(int argc, char** argv) : args_(argv + 1, argv + argc), used_(args_.size(), false) {}
+  bool flag(const std::string& name);
+  std::string text(const std::string& name, const std::string& fallback);
+  double number(const std::string& name, double fallback);
+  int integer(const std::string& name, int fallback) { return static_cast<int>(number(name, fallback)); }
+  std::vector<std::string> list(const std::string& name, const std::string& fallback);  ///< comma-separated
+  std::string json(const std::string& experiment,
+                   bool quick);  ///< --json, or bench_<experiment>[_quick].json
+  void finish() const;
+
+ private:
+  std::vector<std::string> args_;
+  std::vector<bool> used_;
+};
+
+std::string loadAverage();
+void printMachine();  ///< the header lines of every experiment: machine, versions, load
+/// Prints the checks and writes the JSON: `fields` plus machine, versions, cells, checks and goals. Returns
+/// the exit status: 0, 1 if a check failed, 2 if the file cannot be written.
+int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells, const Checks& checks,
+              const std::string& load_start);
+
+}  // namespace bench

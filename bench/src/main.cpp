@@ -1,0 +1,55 @@
+// bench: kido against crocoddyl 3.2.1 in one C++ process. bench/run.sh builds and runs it; bench --help.
+#include <cstdio>
+#include <iostream>
+
+#include "harness.hpp"
+
+namespace bench {  // the experiments: sweep.cpp, robustness.cpp, constrained.cpp
+int runSweep(Options& options);
+int runRobustness(Options& options);
+int runConstrained(Options& options);
+}  // namespace bench
+
+namespace {
+
+const char* const kUsage = R"(usage: bench [--robustness | --constrained] [--quick] [--json PATH] [options]
+
+  (default)      the Fig. 1 speed sweep: kido, kido-noLS, crocoddyl FDDP, DDP and Intro per robot x N x threads
+    --robots panda,iiwa,baxter,talos  --horizons 50,100  --threads 1,2  --states 5  --seed 20210530
+    --repeats 30 --min-repeats 3 --budget 8   timed repeats per cell: as many as fit in the budget (seconds),
+                                               clamped to [min-repeats, repeats]
+    --max-iterations 100  --v-scale 10 (v0 uniform in [-V, V])  --robots-dir DIR  --iiwa-urdf PATH
+    --profile kido|kido-noLS|fddp|ddp|intro [--profile-N 50] [--profile-solves 200]: only that solver's solves
+                   (1 thread) on the first robot, for perf/callgrind; no table, no JSON
+    --profile phases: kido's evaluate() and computeDirection() timed apart at each --threads count
+    --quick        1 repeat, no warm-up, 1 state, cells at N = 50 (checks at 50 and 100): correctness only
+  --robustness   the Fig. 2 experiment: --trials 200 (quick: 5) --seed K --max-iterations 300 --urdf PATH
+  --constrained  the constrained arm (issue 4): --states 5 --repeats 20 (quick: 2 and 2) --seed S
+                 --max-iterations 300 --robots-dir DIR
+  Every run checks correctness (never timing): exit status 1 if a check fails, 2 on bad arguments. The JSON goes
+  to bench_<sweep|robustness|constrained>[_quick].json in the build directory unless --json is given.
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress visible when piped to a file
+  // Eigen built with OpenMP runs large products (the 32-DOF Riccati and backward-pass products) on its own
+  // thread team, behind the solvers' thread settings: pinned to one, so a cell's threads are the solvers'
+  // own. The setting is a function-local static of an inline function, shared with libkido and libcrocoddyl.
+  Eigen::setNbThreads(1);
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "-h" || std::string(argv[i]) == "--help") return std::printf("%s", kUsage), 0;
+  bench::Options options(argc, argv);
+  try {
+    if (options.flag("robustness")) return bench::runRobustness(options);
+    if (options.flag("constrained")) return bench::runConstrained(options);
+    return bench::runSweep(options);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "bench: " << e.what() << "\n" << kUsage;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "bench: " << e.what() << "\n";
+    return 2;
+  }
+}

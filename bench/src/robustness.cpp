@@ -1,0 +1,114 @@
+// The paper's Fig. 2 robustness experiment with many trials: the 7-DOF arm problem (T = 1 s, N = 50) from
+// random initial states, solved by four kido variants and crocoddyl 3.2.1's FDDP and DDP at their defaults
+// (adaptive regularisation on). Per solver: converged / diverged / stalled, iterations and time to converge;
+// per trial and iterate its optimality measure (kido: KKT error; crocoddyl: its stopping value), plotted by
+// bench/plot.py.
+#include <cstdio>
+
+#include "croc.hpp"
+
+namespace bench {
+
+int runRobustness(Options& o) {
+  const bool quick = o.flag("quick");
+  const int trials = o.integer("trials", quick ? 5 : 200);
+  const int max_iterations = o.integer("max-iterations", 300);
+  const unsigned seed = o.integer("seed", 20210530);
+  const std::string json = o.json("robustness", quick);
+  const Arm arm = makeArm("panda", o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR), "", o.text("urdf", ""));
+  o.finish();
+  if (!arm.robot) throw std::invalid_argument(arm.missing + "; or pass --urdf path/to/panda.urdf");
+  if (trials < 1 || max_iterations < 1)
+    throw std::invalid_argument("--trials and --max-iterations must be >= 1");
+  const std::string load_start = loadAverage();
+
+  // --- the solvers ---------------------------------------------------------------------------------
+  std::vector<std::unique_ptr<Runner>> solvers;
+  auto kido = [&](const char* name, bool line_search, bool exact_hessian, bool switch_to_exact_hessian) {
+    kido::SolverOptions options;
+    options.max_iterations = max_iterations, options.kkt_tolerance = 1e-8, options.line_search = line_search;
+    options.exact_hessian = exact_hessian, options.switch_to_exact_hessian = switch_to_exact_hessian;
+    solvers.push_back(std::make_unique<KidoRunner>(name, armProblem(arm, 50), options));
+  };
+  kido("kido-noLS (full Newton, Gauss-Newton: the paper)", false, false, false);
+  kido("kido GN (line search, no Hessian switch)", true, false, false);
+  kido("kido (defaults: line search, Hessian switch)", true, false, true);
+  kido("kido exact Hessian (line search)", true, true, false);
+  const std::size_t kido_count = solvers.size();
+  const CrocSpec recorded{&arm, 50, 1, max_iterations, true}, plain{&arm, 50, 1, max_iterations};
+  solvers.push_back(makeCroc("crocoddyl-FDDP", CrocMethod::FDDP, recorded));
+  solvers.push_back(makeCroc("crocoddyl-DDP", CrocMethod::DDP, recorded));
+  // The same solvers as the sweep runs them (no recording callback): the first trials must give the same
+  // solves.
+  const std::unique_ptr<Runner> sweep_solvers[] = {makeCroc("", CrocMethod::FDDP, plain),
+                                                   makeCroc("", CrocMethod::DDP, plain)};
+
+  // --- the trials: trial t starts from mt19937(seed + t) ---------------------------------------------
+  std::vector<State> states;
+  for (int t = 0; t < trials; ++t) states.push_back(drawStates(*arm.robot, 1, seed + t, 10.0).front());
+  std::printf(
+      "kido robustness (paper Fig. 2): 7-DOF arm (panda, fingers locked), costs (28)/(29), T = 1 s, N = 50;\n"
+      "%s mode, %d trials (seeds %u + t), max %d iterations, 1 thread\n",
+      quick ? "quick" : "full", trials, seed, max_iterations);
+  printMachine();
+
+  // --- the checks, on every trial ----------------------------------------------------------------------
+  Checks checks;
+  auto compareCost = [&](double croc, double kido) {
+    const double rel = std::abs(croc - kido) / std::max(std::abs(kido), 1e-300);
+    checks.add("crocoddyl's cost vs kido's at the same trajectory (relative)", 1e-12, rel, rel <= 1e-12);
+  };
+  auto after = [&](std::size_t k, std::size_t t, Solve& s) {
+    if (k >= kido_count) {
+      const double stop = s.extra.at("stop_definition_mismatch");
+      checks.add("crocoddyl get_stop() vs |d_0 + d_1/2| from get_d() (relative)", 1e-12, stop, stop <= 1e-12);
+      if (t >= 5) return;
+      const Solve p = sweep_solvers[k - kido_count]->solve(states[t]);
+      const bool same = p.iterations == s.iterations && p.converged == s.converged;
+      const double diff = same ? std::abs(p.cost - s.cost) : INFINITY;
+      checks.add(
+          "recording crocoddyl vs the sweep's crocoddyl, 5 trials: |cost difference| (+inf if iterations "
+          "differ)",
+          0, diff, same && (diff == 0 || !std::isfinite(p.cost)));
+      return;
+    }
+    if (!s.converged) return;
+    const double kkt = std::max(s.stop, s.history.back().measure);
+    checks.add("converged kido trials: final KKT error", 1e-8, kkt, kkt <= 1e-8);
+    const kido::Solution solution = solvers[k]->trajectory();
+    const Replay r = replay(arm.robot->model(), solution, kkt);
+    s.extra["rollout_drift"] = r.rollout, s.extra["one_step_defect"] = r.one_step;
+    checks.add("converged kido trials: aba explicit-Euler one-step defect / its bound from the KKT error", 1,
+               r.ratio, r.ratio <= 1);
+    checks.add("converged kido trials: |(q, v) - aba explicit-Euler rollout of u|_inf", kRolloutTolerance,
+               r.rollout, r.rollout <= kRolloutTolerance);
+    if (k > 0) return;
+    // crocoddyl's cost at kido's solution, and at kido's initial guess (q0, v0, u = a = 0: kido's iterate 0).
+    compareCost(solvers[kido_count]->cost(solution), s.cost);
+    kido::Solution guess = solution;
+    for (VectorXd& q : guess.q) q = states[t].q0;
+    for (VectorXd& v : guess.v) v = states[t].v0;
+    for (auto* xs : {&guess.a, &guess.u})
+      for (VectorXd& x : *xs) x.setZero();
+    compareCost(solvers[kido_count]->cost(guess), s.history.front().cost);
+  };
+  Timing timing;
+  timing.warmup = false;
+  std::vector<Runner*> runners;
+  for (const auto& s : solvers) runners.push_back(s.get());
+  const std::vector<Cell> cells = {runCell({"panda", 7, 50, 1, states}, runners, timing, nullptr, after)};
+  const J fields = J::object(
+      "benchmark", "robustness_fig2", "mode", quick ? "quick" : "full", "problem", arm.json(),
+      "initial_states",
+      "trial t: mt19937(seed + t); q0 = 7 draws U[-1, 1] clipped into the joint limits, then v0 = 7 draws "
+      "U[-10, 10]",
+      "seed", seed, "trials", trials, "max_iterations", max_iterations, "outcomes",
+      "converged: the solver's own test (kido: KKT <= 1e-8; crocoddyl: solve() true). diverged: exception, "
+      "non-finite values (history or returned trajectory), a numerical failure reported by kido, or final "
+      "cost > "
+      "1e3 x the initial guess's. stalled: any other end (iteration cap, line search failure, crocoddyl's "
+      "regularisation at reg_max)");
+  return finishRun(json, fields, cells, checks, load_start);
+}
+
+}  // namespace bench
