@@ -111,6 +111,37 @@ def sweep_table(data):
     return table(header.split("|"), rows)
 
 
+def sweep_goals(data):
+    """The speed goals of issue 3 on the medians of the time per iteration (reported, never asserted)."""
+    cells, goals = data["cells"], {}
+    for c in cells:
+        at, k = f"{c['case']} N={c['N']}", it_ms(c, "kido")
+        if c["threads"] == 1:
+            goals.setdefault("kido <= 0.35x FDDP per iteration, 1 thread", []).append(
+                (at, k / it_ms(c, "FDDP"), 0.35)
+            )
+        if c["threads"] == 1 and c["nv"] == 7 and c["N"] == 50:
+            goals.setdefault("kido <= 1.5x the floor, 7 DOF, N = 50, 1 thread", []).append(
+                (at, k / c["floor_ms"], 1.5)
+            )
+        for one in cells:
+            if (
+                c["N"] == 100
+                and c["threads"] == 2
+                and one["case"] == c["case"]
+                and (one["N"], one["threads"]) == (100, 1)
+            ):
+                goals.setdefault("kido on 2 threads faster than on 1, N = 100", []).append(
+                    (at, k / it_ms(one, "kido"), 1)
+                )
+    lines = [
+        f"{'MET' if all(v <= b for _, v, b in items) else 'NOT'}  {goal}: " for goal, items in goals.items()
+    ]
+    return "\n".join(
+        line + ", ".join(f"{at} {v:.2f}" for at, v, _ in items) for line, items in zip(lines, goals.values())
+    )
+
+
 def robustness_plot(data, out):
     solvers = data["cells"][0]["solvers"]
     fig, axes = plt.subplots(1, len(solvers), figsize=(4.2 * len(solvers), 4.2), squeeze=False)
@@ -178,7 +209,7 @@ def main():
     if kind == "robustness":
         robustness_plot(data, f"{prefix}.png")
     if args.table and kind in ("sweep", "constrained"):
-        print((sweep_table if kind == "sweep" else constrained_table)(data))
+        print(sweep_table(data) + "\n\n" + sweep_goals(data) if kind == "sweep" else constrained_table(data))
 
 
 if __name__ == "__main__":

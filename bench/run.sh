@@ -1,62 +1,45 @@
 #!/usr/bin/env bash
 # One command for the kido vs crocoddyl benchmarks: builds the kido core (unless KIDO_CMAKE_PREFIX names an
-# installed kido), builds bench/ against it and crocoddyl 3.2.1 from the venv, runs build/bench/bench with the
-# arguments given here and plots its JSON (bench/plot.py: PNGs, and the markdown tables on stdout), e.g.
+# installed kido), builds bench/ against it and crocoddyl 3.2.1 from the venv, runs build/bench/bench with these
+# arguments and plots its JSON (bench/plot.py: PNGs and tables on stdout), e.g.
 #   bash bench/run.sh                 # the Fig. 1 sweep (~10 min): build/bench/bench_sweep.json, fig1_*.png
 #   bash bench/run.sh --robustness    # Fig. 2, 200 trials: bench_robustness.json, robustness_fig2.png
 #   bash bench/run.sh --constrained   # the constrained arm (issue 4): bench_constrained.json
-#   bash bench/run.sh --quick         # the three quick modes (correctness checks); exit status 1 if one fails
+#   bash bench/run.sh --quick         # the three quick modes (correctness checks): exit status 1 if one fails
 #   bash bench/run.sh --robots panda --horizons 50 --threads 1    # a subset; --help for every option
-#   KIDO_CMAKE_PREFIX=.venv/lib/python3.11/site-packages/kido bash bench/run.sh --quick
-# Environment: KIDO_VENV (default <repo>/.venv), KIDO_CMAKE_PREFIX (installed kido prefix, skips the core
-# build), KIDO_BENCH_BUILD_DIR (default <repo>/build/bench; the default JSON paths are inside it),
-# KIDO_BENCH_JOBS (build parallelism, default 2), KIDO_BENCH_NO_PLOT=1 (no PNGs, no tables). The sweep's KUKA
-# iiwa row needs pybullet_data (kuka_iiwa/model.urdf) importable in the venv, or --iiwa-urdf PATH; it is
-# skipped with a note otherwise. Build output goes to stderr, the results to stdout.
+# Environment: KIDO_VENV (default <repo>/.venv), KIDO_CMAKE_PREFIX (an installed kido: no core build),
+# KIDO_BENCH_BUILD_DIR (default <repo>/build/bench, where the JSON and PNGs go), KIDO_BENCH_JOBS (default 2),
+# KIDO_BENCH_NO_PLOT=1 (no PNGs, no tables). The sweep's KUKA iiwa needs pybullet_data importable in the venv,
+# or --iiwa-urdf PATH; it is skipped with a note otherwise. Build output goes to stderr, results to stdout.
 set -euo pipefail
-
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${KIDO_VENV:-$ROOT/.venv}"
-JOBS="${KIDO_BENCH_JOBS:-2}"
 BUILD="${KIDO_BENCH_BUILD_DIR:-$ROOT/build/bench}"
-
-if [[ -x "$VENV/bin/cmeel" ]]; then
-  CMEEL_PREFIX="$("$VENV/bin/cmeel" cmake 2>/dev/null | tail -n 1)"
-else
-  CMEEL_PREFIX="$(ls -d "$VENV"/lib/python3*/site-packages/cmeel.prefix 2>/dev/null | head -n 1 || true)"
-fi
-if [[ -z "$CMEEL_PREFIX" || ! -d "$CMEEL_PREFIX/lib/cmake/crocoddyl" ]]; then
-  echo "bench/run.sh: no crocoddyl CMake package under the venv's cmeel prefix ('$CMEEL_PREFIX');" \
-       "expected the venv at $VENV with pin 4.0.0 and crocoddyl 3.2.1 (requirements.txt)" >&2
+CMEEL_PREFIX="$(ls -d "$VENV"/lib/python3*/site-packages/cmeel.prefix 2>/dev/null | head -n 1 || true)"
+if [[ ! -d "$CMEEL_PREFIX/lib/cmake/crocoddyl" ]]; then
+  echo "bench/run.sh: no crocoddyl CMake package in the venv ($VENV) with pin 4.0.0, crocoddyl 3.2.1" >&2
   exit 2
 fi
-
-GENERATOR=()
-if command -v ninja >/dev/null 2>&1; then GENERATOR=(-G Ninja); fi
-LAUNCHER=()
-if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-# A fresh generator choice needs a fresh build dir: keep whatever an existing cache uses.
-generator() { if [[ -f "$1/CMakeCache.txt" ]]; then echo; else echo "${GENERATOR[@]}"; fi; }
-
+configure() {  # configure SRC BUILD ARGS...: Ninja (unless BUILD exists with another generator) and ccache if there
+  local generator=() launcher=()
+  [[ ! -f "$2/CMakeCache.txt" ]] && command -v ninja >/dev/null && generator=(-G Ninja)
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  cmake -S "$1" -B "$2" "${generator[@]}" "${launcher[@]}" -DCMAKE_BUILD_TYPE=Release "${@:3}"
+}
 {
   if [[ -n "${KIDO_CMAKE_PREFIX:-}" ]]; then
     KIDO_PREFIX="$(cd "$KIDO_CMAKE_PREFIX" && pwd)"
-    echo "bench/run.sh: using the installed kido in $KIDO_PREFIX"
     KIDO_BENCH_SOURCE="installed package in $KIDO_PREFIX"
   else
     KIDO_PREFIX="$ROOT/build/install-bench"
-    # shellcheck disable=SC2046
-    cmake -S "$ROOT" -B "$ROOT/build/dev-bench" $(generator "$ROOT/build/dev-bench") "${LAUNCHER[@]}" \
-      -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$CMEEL_PREFIX" -DKIDO_BUILD_PYTHON=OFF
-    cmake --build "$ROOT/build/dev-bench" -j "$JOBS"
+    configure "$ROOT" "$ROOT/build/dev-bench" -DCMAKE_PREFIX_PATH="$CMEEL_PREFIX" -DKIDO_BUILD_PYTHON=OFF
+    cmake --build "$ROOT/build/dev-bench" -j "${KIDO_BENCH_JOBS:-2}"
     cmake --install "$ROOT/build/dev-bench" --prefix "$KIDO_PREFIX"
     KIDO_BENCH_SOURCE="$(git -C "$ROOT" describe --always --dirty 2>/dev/null || echo unknown), built in build/dev-bench"
   fi
-  # -Ukido_DIR: re-locate kido on every run, so switching KIDO_CMAKE_PREFIX takes effect.
-  # shellcheck disable=SC2046
-  cmake -S "$ROOT/bench" -B "$BUILD" $(generator "$BUILD") "${LAUNCHER[@]}" -Ukido_DIR \
-    -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$KIDO_PREFIX;$CMEEL_PREFIX"
-  cmake --build "$BUILD" -j "$JOBS"
+  # -Ukido_DIR: locate kido anew on every run, so that switching KIDO_CMAKE_PREFIX takes effect.
+  configure "$ROOT/bench" "$BUILD" -Ukido_DIR -DCMAKE_PREFIX_PATH="$KIDO_PREFIX;$CMEEL_PREFIX"
+  cmake --build "$BUILD" -j "${KIDO_BENCH_JOBS:-2}"
 } >&2
 export KIDO_BENCH_SOURCE
 
@@ -78,19 +61,15 @@ run() {
 }
 
 name=sweep
-EXTRA=()
 for a in "$@"; do case "$a" in --robustness) name=robustness ;; --constrained) name=constrained ;; esac; done
-# The paper's KUKA iiwa, if pybullet's data package is there and no --iiwa-urdf was given.
+EXTRA=()  # the paper's KUKA iiwa, if pybullet's data is in the venv and no --iiwa-urdf was given
 IIWA_DIR="$("$VENV/bin/python" -c 'import pybullet_data; print(pybullet_data.getDataPath())' 2>/dev/null || true)"
 if [[ "$name" == sweep && " $* " != *" --iiwa-urdf "* && -f "$IIWA_DIR/kuka_iiwa/model.urdf" ]]; then
   EXTRA=(--iiwa-urdf "$IIWA_DIR/kuka_iiwa/model.urdf")
 fi
 status=0
 run "$name" "${EXTRA[@]}" "$@" || status=$?
-# --quick alone also runs the quick modes of the robustness experiment (5 trials) and the constrained arm.
-if [[ "$name" == sweep && " $* " == *" --quick "* ]]; then
-  for other in robustness constrained; do
-    run "$other" "--$other" --quick || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }
-  done
+if [[ "$name" == sweep && " $* " == *" --quick "* ]]; then  # and the quick modes of the other two
+  for other in robustness constrained; do run "$other" "--$other" --quick || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }; done
 fi
 exit "$status"

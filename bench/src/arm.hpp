@@ -1,7 +1,7 @@
 #pragma once
-// The fixed-base arm problem every experiment solves (the paper's costs (28)/(29)) and kido's side of it: the
-// robots, initial states, kido's problem and runner, and the checks that replay a trajectory through
-// pinocchio's own dynamics (compiled here, not inside libkido or libcrocoddyl).
+// The fixed-base arm problem every experiment solves (the paper's costs (28)/(29)): the robots, initial
+// states, kido's problem and runner, the crocoddyl adapter's (croc.cpp), and the checks that replay a
+// trajectory through pinocchio's own dynamics (compiled here, not inside libkido or libcrocoddyl).
 #include "harness.hpp"
 
 namespace bench {
@@ -9,7 +9,7 @@ namespace bench {
 /// A robot and the problem's references: q_ref_j = 0 (j even), pi/2 (j odd) clipped into the joint limits,
 /// u_ref = g(q_ref). Running dt (0.5|q - q_ref|^2 + 0.5|v|^2 + 0.5e-3|u - u_ref|^2), terminal 0.5|q_N -
 /// q_ref|^2
-/// + 0.5|v_N|^2.
+/// + 0.5|v_N|^2, T = 1 s.
 struct Arm {
   std::string name, description, urdf, missing;  ///< missing: why there is no URDF (then no robot)
   std::vector<std::string> locked_joints;
@@ -21,7 +21,7 @@ struct Arm {
 /// URDFs in `robots_dir`, fixed base, joints locked at the neutral configuration; `urdf` overrides the file.
 Arm makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf = "",
             const std::string& urdf = "");
-std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages);  ///< T = 1 s
+std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages);
 /// `count` states from mt19937(seed), each: nv draws of q uniform in [-1, 1] clipped into the limits shrunk
 /// by `margin`, then nv draws of v uniform in [-v_scale, v_scale].
 std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed, double v_scale,
@@ -40,6 +40,25 @@ class KidoRunner : public Runner {
   std::shared_ptr<kido::Problem> problem_;
   kido::Solver solver_;
 };
+
+/// crocoddyl 3.2.1: FDDP, DDP and BoxFDDP on DifferentialActionModelFreeFwdDynamics (controls u), Intro on
+/// its inverse-dynamics model DifferentialActionModelFreeInvDynamics (controls a, the torque cost through
+/// ResidualModelJointEffort); semi-implicit Euler. Initial guess: x_i = (q0, v0), u_i = problem.quasiStatic.
+enum class CrocMethod { FDDP, DDP, BoxFDDP, Intro };
+struct CrocSpec {
+  const Arm* arm = nullptr;
+  int num_stages = 50;
+  int threads = 1;  ///< crocoddyl's default is 2 whatever the machine: always set
+  int max_iterations = 100;
+  bool record = false;      ///< per-iteration history and the initial guess's cost (a callback reads them)
+  VectorXd torque_limit{};  ///< BoxFDDP: the box [-limit, limit] on every running node
+  double th_stop = 0;       ///< > 0: set; otherwise crocoddyl's default
+};
+std::unique_ptr<Runner> makeCroc(const std::string& name, CrocMethod method, const CrocSpec& spec);
+/// Largest |a_crocoddyl - pinocchio::aba| over random (q, v, u): crocoddyl's forward dynamics (compiled
+/// against its own pinocchio) against pinocchio::aba compiled here. Far above 1e-9: they disagree on the
+/// Model layout.
+double crocAbaMismatch(const pinocchio::Model& model, int samples, unsigned seed);
 
 /// A trajectory against pinocchio::aba driven by its torques u_i with kido's explicit Euler q+ = q (+) dt v,
 /// v+ = v + dt aba(q, v, u) (inf-norms over q and v, maxima over the stages).

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <random>
 
-#include "croc.hpp"
+#include "arm.hpp"
 
 namespace bench {
 
@@ -86,11 +86,10 @@ int runConstrained(Options& o) {
   if (states_count < 1 || repeats < 1 || max_iterations < 1)
     throw std::invalid_argument("--states, --repeats and --max-iterations must be >= 1");
   const std::string load_start = loadAverage();
-  std::printf(
-      "kido constrained arm (issue 4): panda (7 DOF, fingers locked), costs (28)/(29), T = 1 s, N = 50;\n"
-      "%s mode, %d states (seed %u), %d repeats, max %d iterations, 1 thread\n",
-      quick ? "quick" : "full", states_count, seed, repeats, max_iterations);
-  printMachine();
+  printMachine(
+      strf("kido constrained arm (issue 4): panda (7 DOF), costs (28)/(29), T = 1 s, N = 50; %s mode, %d "
+           "states (seed %u), %d repeats, max %d iterations, 1 thread",
+           quick ? "quick" : "full", states_count, seed, repeats, max_iterations));
   const Limits l = calibrate(arm, seed);
   const std::vector<State> states = drawStates(*arm.robot, states_count, seed, kVScale, kMargin);
   for (const State& s : states)
@@ -118,64 +117,47 @@ int runConstrained(Options& o) {
   box("crocoddyl BoxFDDP, torque box, th_stop 1e-14", 1e-14);
   kido("kido, no limits (reference)", None);
 
-  // --- every solve: its trajectory against every limit (torque and velocity at i < N, position at i <= N)
-  // ----
-  auto after = [&](std::size_t k, std::size_t, Solve& s) {
+  // --- every solve: its trajectory against every limit (torque and velocity at i < N, position at i <= N) --
+  Checks c;
+  double excess =
+      INFINITY;  // by how much the unconstrained optimum exceeds the torque limits, min over states
+  auto after = [&](std::size_t k, std::size_t i, Solve& s) {
     const kido::Solution t = rows[k]->trajectory();
     const std::size_t N = t.u.size();
-    s.extra["violation_torque"] = outside(t.u, N, -l.torque, l.torque);
-    s.extra["violation_velocity"] = outside(t.v, N, -l.velocity, l.velocity);
-    s.extra["violation_position"] =
+    const double torque = outside(t.u, N, -l.torque, l.torque),
+                 velocity = outside(t.v, N, -l.velocity, l.velocity);
+    const double position =
         outside(t.q, N + 1, arm.robot->lowerPositionLimit(), arm.robot->upperPositionLimit());
-    if (!is_kido[k]) return;
+    s.extra["violation_torque"] = torque, s.extra["violation_velocity"] = velocity;
+    s.extra["violation_position"] = position;
+    const double reported = s.extra.count("reported_violation") ? s.extra["reported_violation"] : NAN;
+    if (!is_kido[k])
+      return c.add("crocoddyl BoxFDDP: violation of its own torque box", 1e-12, reported, reported <= 1e-12);
     const Replay r = replay(arm.robot->model(), t, s.stop);
     s.extra["one_step_defect"] = r.one_step, s.extra["one_step_ratio"] = r.ratio;
+    if (s.converged) {
+      c.add("kido rows: aba explicit-Euler one-step defect / its bound from the KKT error", 1, r.ratio,
+            r.ratio <= 1);
+      c.add("kido rows: aba explicit-Euler one-step defect, |.|_inf over stages", kOneStepTolerance,
+            r.one_step, r.one_step <= kOneStepTolerance);
+    }
+    if (limited[k] == None && i < 5) excess = std::min(excess, torque);
+    if (limited[k] == None) return;
+    const double own = limited[k] == All ? std::max({torque, velocity, position}) : torque;
+    c.add("constrained kido rows: converged from every state (1 = a failure)", 0, !s.converged, s.converged);
+    c.add("constrained kido rows: final KKT error", 1e-8, s.stop, s.stop <= 1e-8);
+    c.add("constrained kido rows: violation of their own bounds, every stage", 1e-8, own, own <= 1e-8);
+    c.add("constrained kido rows: |SolverResult::max_violation - measured here|", 1e-8,
+          std::abs(reported - own), std::abs(reported - own) <= 1e-8);
   };
   std::vector<Runner*> runners;
   for (const auto& r : rows) runners.push_back(r.get());
   Timing timing;  // one untimed warm-up solve per row, then `repeats` rounds of every (state, row)
   timing.min_repeats = timing.max_repeats = repeats;
   const std::vector<Cell> cells = {runCell({"panda", 7, 50, 1, states}, runners, timing, nullptr, after)};
-  const Cell& cell = cells.front();
-
-  // --- the checks ---------------------------------------------------------------------------------------
-  Checks c;
-  double excess =
-      INFINITY;  // by how much the unconstrained optimum exceeds the torque limits, min over states
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const Series& row = cell.series[k];
+  for (const Series& row : cells.front().series)
     c.add("every row: same iterations, cost and status in every repeat (1 = not)", 0, !row.deterministic,
           row.deterministic, row.deterministic ? "" : row.name);
-    for (std::size_t i = 0; i < row.solves.size(); ++i) {
-      const Solve& s = row.solves[i];
-      auto x = [&](const char* key) { return s.extra.count(key) ? s.extra.at(key) : NAN; };
-      if (!is_kido[k]) {
-        c.add("crocoddyl BoxFDDP: violation of its own torque box", 1e-12, x("reported_violation"),
-              x("reported_violation") <= 1e-12);
-        continue;
-      }
-      if (s.converged) {
-        c.add("kido rows: aba explicit-Euler one-step defect / its bound from the KKT error", 1,
-              x("one_step_ratio"), x("one_step_ratio") <= 1);
-        c.add("kido rows: aba explicit-Euler one-step defect, |.|_inf over stages", kOneStepTolerance,
-              x("one_step_defect"), x("one_step_defect") <= kOneStepTolerance);
-      }
-      if (limited[k] == None) {
-        if (i < 5) excess = std::min(excess, x("violation_torque"));
-        continue;
-      }
-      const double own =
-          limited[k] == All
-              ? std::max({x("violation_torque"), x("violation_velocity"), x("violation_position")})
-              : x("violation_torque");
-      c.add("constrained kido rows: converged from every state (1 = a failure)", 0, !s.converged,
-            s.converged);
-      c.add("constrained kido rows: final KKT error", 1e-8, s.stop, s.stop <= 1e-8);
-      c.add("constrained kido rows: violation of their own bounds, every stage", 1e-8, own, own <= 1e-8);
-      const double gap = std::abs(x("reported_violation") - own);
-      c.add("constrained kido rows: |SolverResult::max_violation - measured here|", 1e-8, gap, gap <= 1e-8);
-    }
-  }
   c.add(
       "unconstrained kido: by how much it exceeds the torque limits, min over the calibration states (> tol)",
       1e-2, excess, excess > 1e-2);

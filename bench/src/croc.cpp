@@ -1,6 +1,4 @@
 // crocoddyl's side of every experiment. Only crocoddyl's public C++ API is used.
-#include "croc.hpp"
-
 #include <cmath>
 #include <crocoddyl/core/activations/weighted-quadratic.hpp>
 #include <crocoddyl/core/costs/cost-sum.hpp>
@@ -19,6 +17,8 @@
 #include <pinocchio/algorithm/aba.hpp>
 #include <random>
 #include <sstream>
+
+#include "arm.hpp"
 
 namespace bench {
 

@@ -49,9 +49,7 @@ std::string J::number(double x) {
 }
 
 const Series& Cell::of(const std::string& runner) const {
-  for (const Series& s : series)
-    if (s.name == runner) return s;
-  throw std::logic_error("no solver " + runner + " in the cell");
+  return *std::find_if(series.begin(), series.end(), [&](const Series& s) { return s.name == runner; });
 }
 
 Summary Series::summary(bool per_iteration, bool converged_only) const {
@@ -80,42 +78,6 @@ void classify(Solve& s) {
     s.reason = "non-finite values or numerical failure (" + s.status + ": " + s.reason + ")";
   else if (blow_up)
     s.reason = strf("cost blow-up: final cost %g > 1000 x initial cost %g", s.cost, s.initial_cost);
-}
-
-std::string fmt(const Summary& s, int digits) {
-  return s.count ? strf("%.*f [%.*f-%.*f] (%.*f-%.*f)", digits, s.median, digits, s.q1, digits, s.q3, digits,
-                        s.min, digits, s.max)
-                 : "-";
-}
-
-void print(const Cell& c) {
-  std::printf("\n%s (%d DOF), N = %d, %d thread(s): %d repeat(s) x %zu state(s), load %s -> %s",
-              c.name.c_str(), c.nv, c.N, c.threads, c.repeats, c.states.size(), c.load_start.c_str(),
-              c.load_end.c_str());
-  std::printf(std::isfinite(c.floor_ms) ? ", floor %.4f ms\n" : "\n", c.floor_ms);
-  for (const Series& s : c.series) {
-    int n[3] = {0, 0, 0};
-    std::vector<double> iterations;
-    std::map<std::string, double> worst;  // the extra figures' maxima
-    for (const Solve& r : s.solves) {
-      ++n[r.outcome == "converged" ? 0 : r.outcome == "diverged" ? 1 : 2];
-      if (r.converged) iterations.push_back(r.iterations);
-      for (const auto& [key, x] : r.extra)
-        worst[key] = std::max(worst.count(key) ? worst[key] : -INFINITY, x);
-    }
-    std::printf(
-        "  %s%s: converged %d/%zu, diverged %d, stalled %d; converged: iterations %s, solve ms %s; %.4f ms "
-        "per iteration (median)",
-        s.name.c_str(), s.deterministic ? "" : " (not the same in every repeat)", n[0], s.solves.size(), n[1],
-        n[2], fmt(summarize(iterations), 0).c_str(), fmt(s.summary(false, true), 2).c_str(),
-        s.summary(true).median);
-    for (const auto& [key, x] : worst) std::printf("; max %s %.2e", key.c_str(), x);
-    std::printf("\n");
-    for (std::size_t i = 0; i < s.solves.size(); ++i)
-      if (const Solve& r = s.solves[i]; !r.converged)
-        std::printf("    %s, state %zu: %s after %d iterations, stop %.3e, cost %.6g: %s\n",
-                    r.outcome.c_str(), i, r.status.c_str(), r.iterations, r.stop, r.cost, r.reason.c_str());
-  }
 }
 
 }  // namespace
@@ -164,43 +126,27 @@ Cell runCell(Cell cell, const std::vector<Runner*>& runners, const Timing& t, Fl
     cell.floor_ms = cell.N * (cell.floor_rnea.median + cell.floor_derivatives.median) / 1e3;
   }
   cell.load_end = loadAverage();
-  print(cell);
+  printCell(cell);
   return cell;
 }
 
-void Checks::add(const std::string& name, double tolerance, double value, bool pass, const std::string& note,
-                 bool gate) {
+void Checks::add(const std::string& name, double tolerance, double value, bool pass,
+                 const std::string& note) {
   auto it = std::find_if(list_.begin(), list_.end(), [&](const Check& c) { return c.name == name; });
-  if (it == list_.end()) it = list_.insert(list_.end(), {name, tolerance, -INFINITY, true, gate, {}});
+  if (it == list_.end()) it = list_.insert(list_.end(), {name, tolerance, -INFINITY, true, {}});
   it->worst = std::max(it->worst, std::isnan(value) ? INFINITY : value);
   it->ok = it->ok && pass;
   if (!note.empty()) it->notes.push_back(note);
 }
 
 bool Checks::report() const {
-  bool ok = true;
-  for (bool gates : {true, false}) {
-    std::printf(gates ? "\nchecks (never timing; a failure makes the exit status 1):\n"
-                      : "\ngoals (timing: reported, never asserted):\n");
-    for (const Check& c : list_) {
-      if (c.gate != gates) continue;
-      std::printf("  %-4s %s: worst %.3e (tolerance %.1e)\n",
-                  c.ok ? (gates ? "ok" : "MET") : (gates ? "FAIL" : "NOT"), c.name.c_str(), c.worst,
-                  c.tolerance);
-      for (const std::string& n : c.notes) std::printf("         %s\n", n.c_str());
-      ok = ok && (c.ok || !gates);
-    }
+  std::printf("\nchecks (never timing; a failure makes the exit status 1):\n");
+  for (const Check& c : list_) {
+    std::printf("  %-4s %s: worst %.3e (tolerance %.1e)\n", c.ok ? "ok" : "FAIL", c.name.c_str(), c.worst,
+                c.tolerance);
+    for (const std::string& n : c.notes) std::printf("         %s\n", n.c_str());
   }
-  return ok;
-}
-
-J Checks::json(bool gates) const {
-  std::vector<J> out;
-  for (const Check& c : list_)
-    if (c.gate == gates)
-      out.push_back(J::object("name", c.name, "worst", c.worst, "tolerance", c.tolerance, "ok", c.ok, "notes",
-                              c.notes));
-  return out;
+  return std::all_of(list_.begin(), list_.end(), [](const Check& c) { return c.ok; });
 }
 
 bool Options::flag(const std::string& name) {
@@ -222,8 +168,7 @@ double Options::number(const std::string& name, double fallback) {
 std::vector<std::string> Options::list(const std::string& name, const std::string& fallback) {
   std::vector<std::string> out;
   std::stringstream in(text(name, fallback));
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
+  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
   return out;
 }
 std::string Options::json(const std::string& experiment, bool quick) {

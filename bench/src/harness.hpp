@@ -119,38 +119,39 @@ struct Cell {
   std::string name;  ///< the case (robot)
   int nv = 0, N = 0, threads = 1;
   std::vector<State> states;
-  std::vector<Series> series;  ///< one per runner, in their order
+  std::vector<Series> series{};  ///< one per runner, in their order
   int repeats = 0;
-  std::string load_start, load_end;
-  Summary floor_rnea, floor_derivatives;
+  std::string load_start{}, load_end{};
+  Summary floor_rnea{}, floor_derivatives{};
   double floor_ms = NAN;  ///< N (median t_RNEA + median t_dRNEA)
   const Series& of(const std::string& runner) const;
 };
-/// Called after every recorded solve (the first repeat), before the next solve: checks read the trajectory.
+/// Called after every recorded solve (the first repeat), before the next solve: checks read its trajectory.
 using AfterSolve = std::function<void(std::size_t runner, std::size_t state, Solve& solve)>;
 /// For each repeat, for each state, every runner in turn; the floor (if any) sampled before each repeat.
 /// Prints a line per runner: outcomes, iterations and times of the converged solves, the extra figures'
 /// maxima.
 Cell runCell(Cell cell, const std::vector<Runner*>& runners, const Timing& timing, Floor* floor = nullptr,
              const AfterSolve& after = {});
+/// A line per runner: outcomes, iterations and solve times of the converged solves, the extra figures'
+/// maxima.
+void printCell(const Cell& cell);
 
-/// Correctness checks (gates: a failure makes the exit status 1) and goals (timing: reported, never
-/// asserted).
+/// Correctness checks, never timing (bench/plot.py reports the speed goals); a failure makes the exit
+/// status 1.
 class Checks {
  public:
-  /// One more value of `name`: its worst is the largest value; it passes while every value passed.
-  void add(const std::string& name, double tolerance, double value, bool pass, const std::string& note = "",
-           bool gate = true);
-  bool report() const;  ///< prints them; true if every gate passed
-  J json(bool gates) const;
-
- private:
   struct Check {
     std::string name;
-    double tolerance, worst;
-    bool ok, gate;
+    double tolerance, worst;  ///< worst: the largest value added
+    bool ok;                  ///< every value passed
     std::vector<std::string> notes;
   };
+  void add(const std::string& name, double tolerance, double value, bool pass, const std::string& note = "");
+  bool report() const;  ///< prints them; true if all passed
+  const std::vector<Check>& list() const { return list_; }
+
+ private:
   std::vector<Check> list_;
 };
 
@@ -173,7 +174,8 @@ class Options {
 };
 
 std::string loadAverage();
-void printMachine();  ///< the header lines of every experiment: machine, versions, load
+void printMachine(
+    const std::string& title);  ///< the header of every experiment: title, machine, versions, load
 /// Prints the checks and writes the JSON: `fields` plus machine, versions, cells, checks and goals. Returns
 /// the exit status: 0, 1 if a check failed, 2 if the file cannot be written.
 int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells, const Checks& checks,

@@ -1,4 +1,4 @@
-// bench: kido against crocoddyl 3.2.1 in one C++ process. bench/run.sh builds and runs it; bench --help.
+// bench: kido against crocoddyl 3.2.1 in one C++ process. bench/run.sh builds and runs it.
 #include <cstdio>
 #include <iostream>
 
@@ -10,33 +10,26 @@ int runRobustness(Options& options);
 int runConstrained(Options& options);
 }  // namespace bench
 
-namespace {
-
 const char* const kUsage = R"(usage: bench [--robustness | --constrained] [--quick] [--json PATH] [options]
-
-  (default)      the Fig. 1 speed sweep: kido, kido-noLS, crocoddyl FDDP, DDP and Intro per robot x N x threads
-    --robots panda,iiwa,baxter,talos  --horizons 50,100  --threads 1,2  --states 5  --seed 20210530
-    --repeats 30 --min-repeats 3 --budget 8   timed repeats per cell: as many as fit in the budget (seconds),
-                                               clamped to [min-repeats, repeats]
-    --max-iterations 100  --v-scale 10 (v0 uniform in [-V, V])  --robots-dir DIR  --iiwa-urdf PATH
-    --profile kido|kido-noLS|fddp|ddp|intro [--profile-N 50] [--profile-solves 200]: only that solver's solves
-                   (1 thread) on the first robot, for perf/callgrind; no table, no JSON
-    --profile phases: kido's evaluate() and computeDirection() timed apart at each --threads count
-    --quick        1 repeat, no warm-up, 1 state, cells at N = 50 (checks at 50 and 100): correctness only
-  --robustness   the Fig. 2 experiment: --trials 200 (quick: 5) --seed K --max-iterations 300 --urdf PATH
-  --constrained  the constrained arm (issue 4): --states 5 --repeats 20 (quick: 2 and 2) --seed S
-                 --max-iterations 300 --robots-dir DIR
-  Every run checks correctness (never timing): exit status 1 if a check fails, 2 on bad arguments. The JSON goes
-  to bench_<sweep|robustness|constrained>[_quick].json in the build directory unless --json is given.
+ (default)      the Fig. 1 sweep: --robots panda,iiwa,baxter,talos --horizons 50,100 --threads 1,2 --states 5
+                --seed 20210530 --repeats 30 --min-repeats 3 --budget 8 (seconds per cell: repeats = as many as
+                fit, within [min-repeats, repeats]) --max-iterations 100 --v-scale 10 (v0 in [-V, V])
+                --robots-dir DIR --iiwa-urdf PATH; --quick: 1 state, 1 repeat, no warm-up, cells at N = 50
+                --profile kido|kido-noLS|fddp|ddp|intro|phases [--profile-N 50] [--profile-solves 200]: one
+                solver's solves on the first robot for perf/callgrind, or kido's phases per --threads count
+ --robustness   the Fig. 2 trials: --trials 200 (quick: 5) --seed K --max-iterations 300 --urdf PATH
+                --robots-dir DIR
+ --constrained  the constrained arm: --states 5 --repeats 20 (quick: 2, 2) --seed S --max-iterations 300
+                --robots-dir DIR
+Every run checks correctness, never timing: exit status 1 if a check fails, 2 on bad arguments.
 )";
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress visible when piped to a file
   // Eigen built with OpenMP runs large products (the 32-DOF Riccati and backward-pass products) on its own
-  // thread team, behind the solvers' thread settings: pinned to one, so a cell's threads are the solvers'
-  // own. The setting is a function-local static of an inline function, shared with libkido and libcrocoddyl.
+  // thread team, behind the solvers' thread settings: pinned to one, so that a cell's threads are the
+  // solvers' own. The setting is a function-local static of an inline function, shared with libkido and
+  // libcrocoddyl.
   Eigen::setNbThreads(1);
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]) == "-h" || std::string(argv[i]) == "--help") return std::printf("%s", kUsage), 0;
@@ -46,10 +39,8 @@ int main(int argc, char** argv) {
     if (options.flag("constrained")) return bench::runConstrained(options);
     return bench::runSweep(options);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "bench: " << e.what() << "\n" << kUsage;
-    return 2;
+    return std::cerr << "bench: " << e.what() << "\n" << kUsage, 2;
   } catch (const std::exception& e) {
-    std::cerr << "bench: " << e.what() << "\n";
-    return 2;
+    return std::cerr << "bench: " << e.what() << "\n", 2;
   }
 }

@@ -1,4 +1,5 @@
-// The JSON file of a run (bench/plot.py plots it and prints its tables), with the machine and versions.
+// What a run shows: a line per solver and cell on stdout, the checks, and the JSON file (bench/plot.py plots
+// it).
 #include <cmath>
 #include <crocoddyl/config.hpp>
 #include <cstdio>
@@ -19,8 +20,48 @@ const std::pair<const char*, double Iterate::*> kHistory[] = {
     {"gradient", &Iterate::gradient}, {"step", &Iterate::step}, {"regularisation", &Iterate::regularisation},
     {"time_ms", &Iterate::time_ms}};
 
-/// Per solver: order statistics of the times and, per state (its first repeat), what the solve gave.
-J seriesJson(const Series& s) {
+std::string fmt(const Summary& s, int digits) {
+  return s.count ? strf("%.*f [%.*f-%.*f] (%.*f-%.*f)", digits, s.median, digits, s.q1, digits, s.q3, digits,
+                        s.min, digits, s.max)
+                 : "-";
+}
+
+}  // namespace
+
+void printCell(const Cell& c) {
+  std::printf("\n%s (%d DOF), N = %d, %d thread(s): %d repeat(s) x %zu state(s), load %s -> %s",
+              c.name.c_str(), c.nv, c.N, c.threads, c.repeats, c.states.size(), c.load_start.c_str(),
+              c.load_end.c_str());
+  std::printf(std::isfinite(c.floor_ms) ? ", floor %.4f ms\n" : "\n", c.floor_ms);
+  for (const Series& s : c.series) {
+    int n[3] = {0, 0, 0};
+    std::vector<double> iterations;
+    std::map<std::string, double> worst;
+    for (const Solve& r : s.solves) {
+      ++n[r.outcome == "converged" ? 0 : r.outcome == "diverged" ? 1 : 2];
+      if (r.converged) iterations.push_back(r.iterations);
+      for (const auto& [key, x] : r.extra)
+        worst[key] = std::max(worst.count(key) ? worst[key] : -INFINITY, x);
+    }
+    std::printf(
+        "  %s%s: converged %d/%zu, diverged %d, stalled %d; converged: iterations %s, solve ms %s; %.4f ms "
+        "per iteration (median)",
+        s.name.c_str(), s.deterministic ? "" : " (not the same in every repeat)", n[0], s.solves.size(), n[1],
+        n[2], fmt(summarize(iterations), 0).c_str(), fmt(s.summary(false, true), 2).c_str(),
+        s.summary(true).median);
+    for (const auto& [key, x] : worst) std::printf("; max %s %.2e", key.c_str(), x);
+    std::printf("\n");
+    for (std::size_t i = 0; i < s.solves.size(); ++i)
+      if (const Solve& r = s.solves[i]; !r.converged)
+        std::printf("    %s, state %zu: %s after %d iterations, stop %.3e, cost %.6g: %s\n",
+                    r.outcome.c_str(), i, r.status.c_str(), r.iterations, r.stop, r.cost, r.reason.c_str());
+  }
+}
+
+namespace {
+
+/// Per solver: the times' order statistics and, per state (its first repeat), what the solve gave.
+J json(const Series& s) {
   std::vector<J> iterations, cost, converged, stop, initial_cost, status, outcome, reason, history;
   std::set<std::string> keys;
   for (const Solve& r : s.solves) {
@@ -74,19 +115,22 @@ std::string loadAverage() {
   return in ? one + " " + five + " " + fifteen : "unknown";
 }
 
-void printMachine() {
-  std::printf("machine  : %s\nversions : %s\nload avg : %s (1/5/15 min)\n", machine().text.c_str(),
-              versions().text.c_str(), loadAverage().c_str());
+void printMachine(const std::string& title) {
+  std::printf("%s\nmachine  : %s\nversions : %s\nload avg : %s (1/5/15 min)\n", title.c_str(),
+              machine().text.c_str(), versions().text.c_str(), loadAverage().c_str());
 }
 
 int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells, const Checks& checks,
               const std::string& load_start) {
   const bool ok = checks.report();
-  std::vector<J> out;
+  std::vector<J> out, checked;
+  for (const Checks::Check& c : checks.list())
+    checked.push_back(
+        J::object("name", c.name, "worst", c.worst, "tolerance", c.tolerance, "ok", c.ok, "notes", c.notes));
   for (const Cell& c : cells) {
     std::vector<J> states, series;
     for (const State& s : c.states) states.push_back(J::object("q0", s.q0, "v0", s.v0));
-    for (const Series& s : c.series) series.push_back(seriesJson(s));
+    for (const Series& s : c.series) series.push_back(json(s));
     out.push_back(J::object("case", c.name, "nv", c.nv, "N", c.N, "threads", c.threads, "repeats", c.repeats,
                             "floor_ms", c.floor_ms, "floor_rnea_us", c.floor_rnea,
                             "floor_rnea_derivatives_us", c.floor_derivatives, "load_average_start",
@@ -94,8 +138,7 @@ int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells,
                             series));
   }
   fields.add("machine", machine().add("load_average_start", load_start, "load_average_end", loadAverage()),
-             "versions", versions(), "cells", out, "checks", checks.json(true), "goals", checks.json(false),
-             "all_ok", ok);
+             "versions", versions(), "cells", out, "checks", checked, "all_ok", ok);
   std::ofstream file(path);
   if (!(file << fields.text << "\n"))
     return std::fprintf(stderr, "bench: cannot write %s\n", path.c_str()), 2;

@@ -5,7 +5,7 @@
 // bench/plot.py.
 #include <cstdio>
 
-#include "croc.hpp"
+#include "arm.hpp"
 
 namespace bench {
 
@@ -46,11 +46,10 @@ int runRobustness(Options& o) {
   // --- the trials: trial t starts from mt19937(seed + t) ---------------------------------------------
   std::vector<State> states;
   for (int t = 0; t < trials; ++t) states.push_back(drawStates(*arm.robot, 1, seed + t, 10.0).front());
-  std::printf(
-      "kido robustness (paper Fig. 2): 7-DOF arm (panda, fingers locked), costs (28)/(29), T = 1 s, N = 50;\n"
-      "%s mode, %d trials (seeds %u + t), max %d iterations, 1 thread\n",
-      quick ? "quick" : "full", trials, seed, max_iterations);
-  printMachine();
+  printMachine(
+      strf("kido robustness (the paper's Fig. 2): panda (7 DOF), costs (28)/(29), T = 1 s, N = 50; %s mode, "
+           "%d trials (seeds %u + t), max %d iterations, 1 thread",
+           quick ? "quick" : "full", trials, seed, max_iterations));
 
   // --- the checks, on every trial ----------------------------------------------------------------------
   Checks checks;

@@ -3,7 +3,7 @@
 // threads, each cell with its dynamics floor; correctness checks per robot and over the cells; --profile.
 #include <cstdio>
 
-#include "croc.hpp"
+#include "arm.hpp"
 
 namespace bench {
 
@@ -93,11 +93,11 @@ void checkArm(const Arm& arm, const Sweep& s, const State& x, Checks& checks, bo
     kido::Solution wrong = kido.trajectory();
     for (VectorXd& u : wrong.u) u = -u;
     const Replay bad = replay(model, wrong, r.stop);
-    checks.add(
-        "negative control: kido's torques with flipped sign fail the replay check", kOneStepTolerance,
-        bad.one_step, !replayPasses(bad),
-        strf("%s N=%d, u -> -u: one-step defect %.2e, rollout %.2e: the replay check %s", arm.name.c_str(), n,
-             bad.one_step, bad.rollout, replayPasses(bad) ? "PASSES: it misses wrong torques" : "fails"));
+    checks.add("negative control: kido's torques with flipped sign fail the replay check", kOneStepTolerance,
+               bad.one_step, !replayPasses(bad),
+               strf("%s N=%d, u -> -u: one-step defect %.2e, rollout %.2e: the replay check %s",
+                    arm.name.c_str(), n, bad.one_step, bad.rollout,
+                    replayPasses(bad) ? "PASSES: it misses wrong torques" : "fails, as it must"));
   }
 }
 
@@ -119,25 +119,6 @@ void checkCell(const Cell& c, Checks& checks) {
         checks.add(strf("kido and kido-noLS vs FDDP final cost, N=%d (explicit vs semi-implicit Euler)", c.N),
                    tolerance, gap, gap <= tolerance);
     }
-}
-
-/// The speed goals of issue 3, on the medians of the time per iteration.
-void goals(const std::vector<Cell>& cells, Checks& checks) {
-  auto kido = [](const Cell& c) { return c.of("kido").summary(true).median; };
-  for (const Cell& c : cells) {
-    const double fddp = kido(c) / c.of("FDDP").summary(true).median, floor = kido(c) / c.floor_ms;
-    const std::string at = strf("%s N=%d: ", c.name.c_str(), c.N);
-    if (c.threads == 1)
-      checks.add("kido time per iteration <= 0.35x FDDP's, every robot and N, 1 thread", 0.35, fddp,
-                 fddp <= 0.35, at + strf("%.2f", fddp), false);
-    if (c.threads == 1 && c.nv == 7 && c.N == 50)
-      checks.add("kido time per iteration <= 1.5x the floor, 7 DOF, N = 50, 1 thread", 1.5, floor,
-                 floor <= 1.5, at + strf("%.2f", floor), false);
-    for (const Cell& one : cells)
-      if (c.N == 100 && c.threads == 2 && one.name == c.name && one.N == 100 && one.threads == 1)
-        checks.add("kido on 2 threads faster than on 1 (ratio 2/1 < 1), N = 100", 1, kido(c) / kido(one),
-                   kido(c) < kido(one), at + strf("%.2f", kido(c) / kido(one)), false);
-  }
 }
 
 /// --profile SOLVER: only that solver's solves (1 thread) on the first robot, for perf/callgrind. --profile
@@ -196,11 +177,10 @@ int runSweep(Options& o) {
   }
   if (arms.empty()) throw std::invalid_argument("no robot to run (see --robots, --robots-dir)");
   if (!which.empty()) return profile(arms.front(), s, which, profile_N, profile_solves), 0;
-  std::printf(
-      "kido benchmark sweep (the paper's Fig. 1): kido vs crocoddyl FDDP, DDP and Intro; %s mode, %d "
-      "state(s) per robot, T = 1 s\n",
-      quick ? "quick" : "full", s.states);
-  printMachine();
+  printMachine(
+      strf("kido benchmark sweep (the paper's Fig. 1): kido vs crocoddyl FDDP, DDP and Intro; %s mode, "
+           "%d state(s) per robot, T = 1 s",
+           quick ? "quick" : "full", s.states));
   for (const std::string& k : skipped) std::printf("skipped  : %s\n", k.c_str());
   Checks checks;
   std::vector<Cell> cells;
@@ -223,7 +203,6 @@ int runSweep(Options& o) {
         checkCell(cells.back(), checks);
       }
   }
-  goals(cells, checks);
   const Timing& t = s.timing;
   const J settings = J::object(
       "T", 1.0, "horizons", s.horizons, "check_horizons", s.check_horizons, "threads", s.threads, "states",
