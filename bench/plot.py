@@ -1,14 +1,10 @@
-"""Plots a JSON of bench/ and prints its tables; bench/run.sh calls it after every run.
+"""Plots a JSON of bench/ and prints its tables (bench/run.sh calls it after every run).
 
-Usage: python bench/plot.py JSON [--out-prefix PREFIX] [--table]
-
-sweep (Fig. 1): PREFIX_threads<k>.png per thread count (a panel per N, bars per robot and solver and the
-floor, whiskers = IQR of the time per iteration) and PREFIX_ratios.png (kido / FDDP and kido / floor per
-cell); --table prints the summary table of BENCHMARKS.md. robustness (Fig. 2): PREFIX.png, log10 of each
-solver's optimality measure per iteration, a panel per solver, a line per trial coloured by outcome (kido's
-is its KKT error, crocoddyl's its stopping value |d_0 + d_1/2|: compare shapes and outcomes, not levels).
-constrained: the per-state table of BENCHMARKS.md. PREFIX: the JSON's directory plus fig1 or robustness_fig2
-(with _quick for a quick-mode JSON).
+Usage: python bench/plot.py JSON [--out-prefix PREFIX] [--table]. Sweep: PREFIX_threads<k>.png (bars of the
+time per iteration per robot, N, solver and the floor; whiskers IQR) and PREFIX_ratios.png; --table: the table
+and goals of BENCHMARKS.md. Robustness: PREFIX.png, log10 of each trial's optimality measure per iteration, a
+panel per solver (kido: KKT error; crocoddyl: its stop value |d_0 + d_1/2|: compare shapes, not levels).
+Constrained (--table): the per-state table. PREFIX: next to the JSON, fig1 or robustness_fig2 (+ _quick).
 """
 
 import argparse
@@ -56,8 +52,7 @@ def sweep_bars(data, threads, out):
     for ax, N in zip(axes[0], horizons):
         for k, (name, colour) in enumerate(COLOURS.items()):
             med, lo, hi = [], [], []
-            for robot, _ in robots:
-                c = cells.get((robot, N, threads))
+            for c in (cells.get((robot, N, threads)) for robot, _ in robots):
                 s = solver(c, name)["iter_ms"] if c and name != "floor" else {}
                 med.append(it_ms(c, name) if c else np.nan)
                 lo.append(med[-1] - s["q1"] if s else 0)
@@ -79,8 +74,13 @@ def sweep_ratios(data, out):
     cells, x = data["cells"], np.arange(len(data["cells"]))
     fig, ax = plt.subplots(figsize=(max(6, 0.7 * len(cells)), 4))
     for dx, other, colour, goal in ((-0.2, "FDDP", "#1f77b4", 0.35), (0.2, "floor", "#7f7f7f", 1.5)):
-        ratios = [it_ms(c, "kido") / it_ms(c, other) for c in cells]
-        ax.bar(x + dx, ratios, 0.4, label=f"kido / {other}", color=colour)
+        ax.bar(
+            x + dx,
+            [it_ms(c, "kido") / it_ms(c, other) for c in cells],
+            0.4,
+            label=f"kido / {other}",
+            color=colour,
+        )
         ax.axhline(goal, color=colour, ls="--", lw=0.8, label=f"goal {goal}x {other}")
     ax.set_xticks(x, [f"{c['case']}\nN={c['N']} t={c['threads']}" for c in cells], fontsize=7)
     ax.set_ylabel("ratio of median time per iteration")
@@ -91,55 +91,42 @@ def sweep_ratios(data, out):
 
 def sweep_table(data):
     header = "robot|nv|N|thr|reps|kido iter ms, median [IQR] (min–max)|kido-noLS|FDDP|DDP|Intro|floor|"
-    header += "kido/FDDP|kido/floor|kido iters|kido solve ms|FDDP iters|FDDP solve ms|load"
     rows = []
     for c in data["cells"]:
         k, f = solver(c, "kido"), solver(c, "FDDP")
         spread = "{median:.3f} [{q1:.3f}–{q3:.3f}] ({min:.3f}–{max:.3f})".format(**k["iter_ms"])
         others = [f"{it_ms(c, s):.3f}" for s in ("kido-noLS", "FDDP", "DDP", "Intro-invdyn", "floor")]
         ratios = [f"**{it_ms(c, 'kido') / it_ms(c, s):.2f}×**" for s in ("FDDP", "floor")]
-        solves = [
-            x
-            for s in (k, f)
-            for x in (f"{min(s['iterations'])}–{max(s['iterations'])}", s["solve_ms"]["median"])
-        ]
+        its = [f"{min(s['iterations'])}–{max(s['iterations'])}" for s in (k, f)]
+        solves = [its[0], f"{k['solve_ms']['median']:.1f}", its[1], f"{f['solve_ms']['median']:.1f}"]
         load = c["load_average_start"].split()[0]
-        solves[1::2] = [f"{x:.1f}" for x in solves[1::2]]
         rows.append(
             [c["case"], c["nv"], c["N"], c["threads"], c["repeats"], spread, *others, *ratios, *solves, load]
         )
+    header += "kido/FDDP|kido/floor|kido iters|kido solve ms|FDDP iters|FDDP solve ms|load"
     return table(header.split("|"), rows)
 
 
 def sweep_goals(data):
     """The speed goals of issue 3 on the medians of the time per iteration (reported, never asserted)."""
-    cells, goals = data["cells"], {}
-    for c in cells:
-        at, k = f"{c['case']} N={c['N']}", it_ms(c, "kido")
-        if c["threads"] == 1:
-            goals.setdefault("kido <= 0.35x FDDP per iteration, 1 thread", []).append(
-                (at, k / it_ms(c, "FDDP"), 0.35)
-            )
-        if c["threads"] == 1 and c["nv"] == 7 and c["N"] == 50:
-            goals.setdefault("kido <= 1.5x the floor, 7 DOF, N = 50, 1 thread", []).append(
-                (at, k / c["floor_ms"], 1.5)
-            )
-        for one in cells:
-            if (
-                c["N"] == 100
-                and c["threads"] == 2
-                and one["case"] == c["case"]
-                and (one["N"], one["threads"]) == (100, 1)
-            ):
-                goals.setdefault("kido on 2 threads faster than on 1, N = 100", []).append(
-                    (at, k / it_ms(one, "kido"), 1)
-                )
+    goals = {
+        "kido <= 0.35x FDDP per iteration, 1 thread": [],
+        "kido <= 1.5x the floor, 7 DOF, N = 50, 1 thread": [],
+    }
+    goals["kido on 2 threads faster than on 1, N = 100"] = []
+    for c in data["cells"]:
+        key, kido = (c["case"], c["N"]), it_ms(c, "kido")
+        one = {(o["case"], o["N"]): o for o in data["cells"] if o["threads"] == 1}
+        values = [kido / it_ms(c, "FDDP"), kido / c["floor_ms"], kido / it_ms(one.get(key, c), "kido")]
+        wanted = [c["threads"] == 1, c["threads"] == 1 and c["nv"] == 7 and c["N"] == 50]
+        wanted.append(c["threads"] == 2 and c["N"] == 100 and key in one)
+        for items, value, bound, take in zip(goals.values(), values, (0.35, 1.5, 1), wanted):
+            items += [(f"{key[0]} N={key[1]} {value:.2f}", value <= bound)] if take else []
     lines = [
-        f"{'MET' if all(v <= b for _, v, b in items) else 'NOT'}  {goal}: " for goal, items in goals.items()
+        f"{'MET' if all(ok for _, ok in v) else 'NOT'} {g}: {', '.join(t for t, _ in v)}"
+        for g, v in goals.items()
     ]
-    return "\n".join(
-        line + ", ".join(f"{at} {v:.2f}" for at, v, _ in items) for line, items in zip(lines, goals.values())
-    )
+    return "\n".join(lines)
 
 
 def robustness_plot(data, out):
@@ -158,8 +145,7 @@ def robustness_plot(data, out):
                 ax.plot(len(ys) - 1, ys[-1], marker="x", color=colour, markersize=5)
         ax.axhline(math.log10(s["tolerance"]), color="black", linestyle="--", linewidth=0.8)
         ax.set_title(s["solver"] + "\n" + ", ".join(f"{outcomes.count(o)} {o}" for o in OUTCOMES), fontsize=9)
-        measure = "KKT error" if s["solver"].startswith("kido") else "crocoddyl stop"
-        ax.set(xlabel="iteration", ylabel=f"log10 {measure}")
+        ax.set(xlabel="iteration", ylabel="log10 " + ("KKT error" if s["solver"][:4] == "kido" else "stop"))
         ax.grid(True, linewidth=0.3)
     caption = f"{data['trials']} trials (seeds {data['seed']} + t), 7-DOF Panda, T = 1 s, N = 50, max "
     caption += f"{data['max_iterations']} iterations; blue converged, orange stalled, red diverged; dashed: "
@@ -168,28 +154,23 @@ def robustness_plot(data, out):
 
 
 def constrained_table(data):
-    rows, by = data["cells"][0]["solvers"], {s["solver"]: s for s in data["cells"][0]["solvers"]}
+    rows = data["cells"][0]["solvers"]
+    by, lines = {s["solver"]: s for s in rows}, []
     torque, box = by["kido, torque limits"], by["crocoddyl BoxFDDP, torque box"]
-    none, everything = by["kido, no limits (reference)"], by["kido, torque, velocity and position limits"]
-    lines = []
     for i in range(len(torque["cost"])):
         cells = [
             f"{r['iterations'][i]}{'' if r['converged'][i] else ' (not conv.)'} / {r['cost'][i]:.4f}"
             for r in rows
         ]
-        excess = [none["extra"]["violation_torque"][i], box["extra"]["violation_velocity"][i]]
+        excess = by["kido, no limits (reference)"]["extra"]["violation_torque"][i]
         gap = f"{100 * (box['cost'][i] / torque['cost'][i] - 1):+.2f}%"
-        lines.append(
-            [i, *cells, gap, *(f"{e:.3f}" for e in excess), f"{everything['extra']['barrier'][i]:.1e}"]
-        )
+        lines.append([i, *cells, gap, f"{excess:.2f}", f"{box['extra']['violation_velocity'][i]:.3f}"])
     extra = [
         "BoxFDDP cost vs kido torque",
         "unconstrained torque excess (N m)",
         "BoxFDDP velocity viol. (rad/s)",
     ]
-    return "per state: iterations / final cost\n\n" + table(
-        ["state", *by, *extra, "kido final barrier"], lines
-    )
+    return "per state: iterations / final cost\n\n" + table(["state", *by, *extra], lines)
 
 
 def main():

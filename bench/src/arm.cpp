@@ -9,7 +9,6 @@
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <random>
-#include <sstream>
 
 namespace bench {
 
@@ -99,13 +98,12 @@ std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed
 KidoRunner::KidoRunner(const std::string& runner_name, std::shared_ptr<kido::Problem> problem,
                        const kido::SolverOptions& o)
     : problem_(std::move(problem)), solver_(problem_, o) {
-  std::ostringstream s;
-  s << std::boolalpha << "kido::Solver: line_search " << o.line_search << ", exact_hessian "
-    << o.exact_hessian << ", switch_to_exact_hessian " << o.switch_to_exact_hessian << ", max_iterations "
-    << o.max_iterations << ", kkt_tolerance " << o.kkt_tolerance << ", threads " << o.threads << ", barrier "
-    << kido::toString(o.barrier_update) << " from " << o.barrier_init
-    << "; guess q_i = q0, v_i = v0, a_i = u_i = 0, multipliers 0; stop = KKT error (l2 norm)";
-  name = runner_name, settings = s.str(), tolerance = o.kkt_tolerance, threads = o.threads;
+  settings = strf(
+      "kido::Solver: line_search %d, exact_hessian %d, switch_to_exact_hessian %d, max_iterations %d, "
+      "kkt_tolerance %g, threads %d; guess q_i = q0, v_i = v0, a_i = u_i = 0; stop: KKT error (l2)",
+      o.line_search, o.exact_hessian, o.switch_to_exact_hessian, o.max_iterations, o.kkt_tolerance,
+      o.threads);
+  name = runner_name, tolerance = o.kkt_tolerance, threads = o.threads;
 }
 
 Solve KidoRunner::solve(const State& x) {

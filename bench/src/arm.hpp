@@ -1,15 +1,16 @@
 #pragma once
-// The fixed-base arm problem every experiment solves (the paper's costs (28)/(29)): the robots, initial
-// states, kido's problem and runner, the crocoddyl adapter's (croc.cpp), and the checks that replay a
-// trajectory through pinocchio's own dynamics (compiled here, not inside libkido or libcrocoddyl).
+// The fixed-base arm problem of every experiment (the paper's costs (28)/(29)): robots, initial states,
+// kido's runner, the crocoddyl adapter (croc.cpp), and the replay of a trajectory through pinocchio's own
+// dynamics.
 #include "harness.hpp"
 
 namespace bench {
 
-/// A robot and the problem's references: q_ref_j = 0 (j even), pi/2 (j odd) clipped into the joint limits,
-/// u_ref = g(q_ref). Running dt (0.5|q - q_ref|^2 + 0.5|v|^2 + 0.5e-3|u - u_ref|^2), terminal 0.5|q_N -
-/// q_ref|^2
-/// + 0.5|v_N|^2, T = 1 s.
+/// A robot and the references q_ref_j = 0 (j even), pi/2 (j odd) clipped into the joint limits, u_ref =
+/// g(q_ref): running dt (0.5|q - q_ref|^2 + 0.5|v|^2 + 0.5e-3|u - u_ref|^2), terminal 0.5|q_N - q_ref|^2 +
+/// 0.5|v_N|^2, T = 1 s. panda (7 DOF), iiwa (7, from `iiwa_urdf`), baxter (14), talos (32):
+/// example-robot-data's URDFs in `robots_dir` (or `urdf`), fixed base, joints locked at the neutral
+/// configuration.
 struct Arm {
   std::string name, description, urdf, missing;  ///< missing: why there is no URDF (then no robot)
   std::vector<std::string> locked_joints;
@@ -17,13 +18,11 @@ struct Arm {
   VectorXd q_ref, u_ref;
   J json() const;
 };
-/// panda (7 DOF), iiwa (7, the paper's arm, from `iiwa_urdf`), baxter (14), talos (32): example-robot-data's
-/// URDFs in `robots_dir`, fixed base, joints locked at the neutral configuration; `urdf` overrides the file.
 Arm makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf = "",
             const std::string& urdf = "");
 std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages);
-/// `count` states from mt19937(seed), each: nv draws of q uniform in [-1, 1] clipped into the limits shrunk
-/// by `margin`, then nv draws of v uniform in [-v_scale, v_scale].
+/// `count` states from mt19937(seed), each nv draws of q uniform in [-1, 1] clipped into the limits shrunk by
+/// `margin`, then nv of v uniform in [-v_scale, v_scale].
 std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed, double v_scale,
                               double margin = 0);
 
@@ -41,26 +40,25 @@ class KidoRunner : public Runner {
   kido::Solver solver_;
 };
 
-/// crocoddyl 3.2.1: FDDP, DDP and BoxFDDP on DifferentialActionModelFreeFwdDynamics (controls u), Intro on
-/// its inverse-dynamics model DifferentialActionModelFreeInvDynamics (controls a, the torque cost through
-/// ResidualModelJointEffort); semi-implicit Euler. Initial guess: x_i = (q0, v0), u_i = problem.quasiStatic.
+/// crocoddyl 3.2.1: FDDP, DDP, BoxFDDP on DifferentialActionModelFreeFwdDynamics (controls u); Intro on
+/// DifferentialActionModelFreeInvDynamics (controls a, the torque cost by ResidualModelJointEffort). Initial
+/// guess x_i = (q0, v0), u_i = problem.quasiStatic; semi-implicit Euler.
 enum class CrocMethod { FDDP, DDP, BoxFDDP, Intro };
 struct CrocSpec {
   const Arm* arm = nullptr;
   int num_stages = 50;
   int threads = 1;  ///< crocoddyl's default is 2 whatever the machine: always set
   int max_iterations = 100;
-  bool record = false;      ///< per-iteration history and the initial guess's cost (a callback reads them)
+  bool record = false;      ///< a callback records every iteration, and the initial guess's cost
   VectorXd torque_limit{};  ///< BoxFDDP: the box [-limit, limit] on every running node
   double th_stop = 0;       ///< > 0: set; otherwise crocoddyl's default
 };
 std::unique_ptr<Runner> makeCroc(const std::string& name, CrocMethod method, const CrocSpec& spec);
-/// Largest |a_crocoddyl - pinocchio::aba| over random (q, v, u): crocoddyl's forward dynamics (compiled
-/// against its own pinocchio) against pinocchio::aba compiled here. Far above 1e-9: they disagree on the
-/// Model layout.
+/// Largest |a_crocoddyl - pinocchio::aba| over random (q, v, u): far above 1e-9, libcrocoddyl (compiled
+/// against its own pinocchio) and the pinocchio headers disagree on the Model layout.
 double crocAbaMismatch(const pinocchio::Model& model, int samples, unsigned seed);
 
-/// A trajectory against pinocchio::aba driven by its torques u_i with kido's explicit Euler q+ = q (+) dt v,
+/// A trajectory against pinocchio::aba driven by its torques with kido's explicit Euler q+ = q (+) dt v,
 /// v+ = v + dt aba(q, v, u) (inf-norms over q and v, maxima over the stages).
 struct Replay {
   double rollout = 0;   ///< one open-loop simulation from (q_0, v_0)
@@ -70,8 +68,8 @@ struct Replay {
   double ratio = 0;
 };
 Replay replay(const pinocchio::Model& model, const kido::Solution& s, double kkt);
-/// The replay check: one-step defect <= 1e-8 and rollout <= 1e-4. The rollout amplifies the ~1e-14 one-step
-/// defects through N steps of unstable dynamics (~2e-6 on Talos at N = 100): it only catches gross errors.
+/// The replay check. The rollout amplifies the ~1e-14 one-step defects through N steps of unstable dynamics
+/// (~2e-6 on Talos at N = 100): it catches gross errors only.
 constexpr double kOneStepTolerance = 1e-8, kRolloutTolerance = 1e-4;
 inline bool replayPasses(const Replay& r) {
   return r.one_step <= kOneStepTolerance && r.rollout <= kRolloutTolerance;

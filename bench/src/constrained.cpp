@@ -1,8 +1,6 @@
-// The constrained arm (issue 4): the sweep's Panda (7 DOF), costs (28)/(29), T = 1 s, N = 50, from fixed
-// random initial states, with torque limits the unconstrained optimum violates. Rows: kido with torque,
-// velocity and position limits; kido with the torque limits only; crocoddyl 3.2.1 BoxFDDP with the same
-// torque box (all that crocoddyl can express), at its default th_stop and at 1e-14; kido without limits, the
-// reference.
+// The constrained arm (issue 4): the Panda, N = 50, with torque limits its unconstrained optimum violates.
+// Rows: kido with torque, velocity and position limits; kido with the torque limits; crocoddyl BoxFDDP with
+// that torque box (all crocoddyl can express), at its default th_stop and at 1e-14; kido without limits.
 #include <cstdio>
 #include <random>
 
@@ -150,11 +148,9 @@ int runConstrained(Options& o) {
     c.add("constrained kido rows: |SolverResult::max_violation - measured here|", 1e-8,
           std::abs(reported - own), std::abs(reported - own) <= 1e-8);
   };
-  std::vector<Runner*> runners;
-  for (const auto& r : rows) runners.push_back(r.get());
   Timing timing;  // one untimed warm-up solve per row, then `repeats` rounds of every (state, row)
   timing.min_repeats = timing.max_repeats = repeats;
-  const std::vector<Cell> cells = {runCell({"panda", 7, 50, 1, states}, runners, timing, nullptr, after)};
+  const std::vector<Cell> cells = {runCell({"panda", 7, 50, 1, states}, rows, timing, nullptr, after)};
   for (const Series& row : cells.front().series)
     c.add("every row: same iterations, cost and status in every repeat (1 = not)", 0, !row.deterministic,
           row.deterministic, row.deterministic ? "" : row.name);
@@ -162,15 +158,11 @@ int runConstrained(Options& o) {
       "unconstrained kido: by how much it exceeds the torque limits, min over the calibration states (> tol)",
       1e-2, excess, excess > 1e-2);
   const J limits =
-      J::object("torque", l.torque, "velocity", l.velocity, "position_lower", arm.robot->lowerPositionLimit(),
-                "position_upper", arm.robot->upperPositionLimit(), "unconstrained_peak_torque", l.peak_torque,
+      J::object("torque", l.torque, "velocity", l.velocity, "unconstrained_peak_torque", l.peak_torque,
                 "gravity_peak", l.gravity_peak, "unconstrained_peak_velocity", l.peak_velocity);
-  const J instance = J::object("urdf", arm.urdf, "nv", 7, "N", 50, "T", 1.0, "seed", seed, "v_scale", kVScale,
-                               "position_margin", kMargin, "torque_fraction", 0.5, "gravity_margin", 1.2,
-                               "velocity_fraction", 0.6, "velocity_margin", 1.25, "q_ref", arm.q_ref, "u_ref",
-                               arm.u_ref, "limits", limits);
-  const J fields = J::object("benchmark", "constrained_issue4", "mode", quick ? "quick" : "full", "instance",
-                             instance, "repeats", repeats, "max_iterations", max_iterations);
+  const J fields =
+      J::object("benchmark", "constrained_issue4", "mode", quick ? "quick" : "full", "problem", arm.json(),
+                "seed", seed, "limits", limits, "repeats", repeats, "max_iterations", max_iterations);
   return finishRun(json, fields, cells, c, load_start);
 }
 

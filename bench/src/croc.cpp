@@ -16,7 +16,6 @@
 #include <crocoddyl/multibody/states/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <random>
-#include <sstream>
 
 #include "arm.hpp"
 
@@ -26,9 +25,8 @@ namespace {
 
 using Dam = std::shared_ptr<crocoddyl::DifferentialActionModelAbstract>;
 
-/// Running and terminal models: (28) 0.5|x - (q_ref, 0)|^2 + 0.5e-3|u - u_ref|^2 (times dt by the
-/// integrator), (29) 0.5|x_N - (q_ref, 0)|^2 (dt = 0: not scaled). Inverse dynamics: u = RNEA(q, v, a) inside
-/// the model.
+/// Running (28) 0.5|x - (q_ref, 0)|^2 + 0.5e-3|u - u_ref|^2 (times dt by the integrator) and terminal (29)
+/// 0.5|x_N - (q_ref, 0)|^2 models. Inverse dynamics: u = RNEA(q, v, a) inside the model.
 std::pair<Dam, Dam> armModels(const pinocchio::Model& model, const VectorXd& q_ref, const VectorXd& u_ref,
                               bool inverse_dynamics) {
   auto state = std::make_shared<crocoddyl::StateMultibody>(std::make_shared<pinocchio::Model>(model));
@@ -42,10 +40,10 @@ std::pair<Dam, Dam> armModels(const pinocchio::Model& model, const VectorXd& q_r
   };
   auto state_cost =
       quadratic(std::make_shared<crocoddyl::ResidualModelState>(state, x_ref, nv), VectorXd::Ones(2 * nv));
-  std::shared_ptr<crocoddyl::ResidualModelAbstract> control;
+  std::shared_ptr<crocoddyl::ResidualModelAbstract> control =
+      std::make_shared<crocoddyl::ResidualModelControl>(state, u_ref);
   if (inverse_dynamics)
     control = std::make_shared<crocoddyl::ResidualModelJointEffort>(state, actuation, u_ref);
-  if (!inverse_dynamics) control = std::make_shared<crocoddyl::ResidualModelControl>(state, u_ref);
   auto running = std::make_shared<crocoddyl::CostModelSum>(state, nv);
   auto terminal = std::make_shared<crocoddyl::CostModelSum>(state, nv);
   running->addCost("state", state_cost, 1.0);
@@ -73,8 +71,7 @@ struct Callback : crocoddyl::CallbackAbstract {
     history.push_back({stop, cost_before, solver.get_ffeas(), std::sqrt(qu), solver.get_steplength(),
                        solver.get_preg(), msSince(start)});
     cost_before = solver.get_cost();
-    // crocoddyl 3.2.1's stop is |d_0 + d_1/2|, the expected decrease of a full step: what the plot says it
-    // is.
+    // crocoddyl 3.2.1's stop is |d_0 + d_1/2|, the expected decrease of a full step (what the plot says).
     const double rel = std::abs(stop - expected) / std::max({std::abs(stop), expected, 1e-300});
     if (std::isfinite(rel)) stop_mismatch = std::max(stop_mismatch, rel);
   }
@@ -109,19 +106,14 @@ class CrocRunner : public Runner {
     solver_->setCallbacks({callback_});
     const crocoddyl::SolverDDP& s = *solver_;
     const char* const names[] = {"FDDP", "DDP", "BoxFDDP", "Intro"};
-    std::ostringstream o;
-    o << "crocoddyl::Solver" << names[static_cast<int>(method)] << " on "
-      << (method == CrocMethod::Intro ? "FreeInvDynamics (controls a)" : "FreeFwdDynamics (controls u)")
-      << (spec.torque_limit.size() ? " with the torque box set_u_lb/ub = -/+ limit" : "")
-      << ", IntegratedActionModelEuler; guess xs_i = (q0, v0), us_i = quasiStatic; set: maxiter = "
-      << spec.max_iterations << ", is_feasible = false, nthreads = " << problem_->get_nthreads()
-      << ", th_stop = " << s.get_th_stop() << (spec.th_stop > 0 ? "" : " (default)")
-      << "; defaults: reg_min = " << s.get_reg_min() << ", reg_max = " << s.get_reg_max() << ", reg factors "
-      << s.get_reg_incfactor() << "/" << s.get_reg_decfactor()
-      << ", th_acceptstep = " << s.get_th_acceptstep() << ", " << s.get_alphas().size()
-      << " step lengths down to " << s.get_alphas().back()
-      << "; stop = |d_0 + d_1/2|, converged = solve() true";
-    name = runner_name, settings = o.str(), tolerance = s.get_th_stop();
+    const std::string settings_text = strf(
+        "crocoddyl::Solver%s on %s%s, IntegratedActionModelEuler; guess xs_i = (q0, v0), us_i = quasiStatic; "
+        "maxiter %d, nthreads %zu, th_stop %g%s, reg_min %g, reg_max %g; stop = |d_0 + d_1/2|",
+        names[static_cast<int>(method)],
+        method == CrocMethod::Intro ? "FreeInvDynamics (a)" : "FreeFwdDynamics (u)",
+        spec.torque_limit.size() ? " with the torque box" : "", spec.max_iterations, problem_->get_nthreads(),
+        s.get_th_stop(), spec.th_stop > 0 ? "" : " (default)", s.get_reg_min(), s.get_reg_max());
+    name = runner_name, settings = settings_text, tolerance = s.get_th_stop();
     threads = static_cast<int>(problem_->get_nthreads());
   }
 

@@ -82,9 +82,9 @@ void classify(Solve& s) {
 
 }  // namespace
 
-Cell runCell(Cell cell, const std::vector<Runner*>& runners, const Timing& t, Floor* floor,
+Cell runCell(Cell cell, const std::vector<std::unique_ptr<Runner>>& runners, const Timing& t, Floor* floor,
              const AfterSolve& after) {
-  for (const Runner* r : runners) cell.series.push_back({r->name, r->settings, r->tolerance, {}, {}, true});
+  for (const auto& r : runners) cell.series.push_back({r->name, r->settings, r->tolerance, {}, {}, true});
   cell.load_start = loadAverage();
   auto round = [&](int repeat) {
     for (std::size_t s = 0; s < cell.states.size(); ++s)
@@ -110,7 +110,7 @@ Cell runCell(Cell cell, const std::vector<Runner*>& runners, const Timing& t, Fl
     floor->sample(t.floor_batches, 50);
   };
   if (t.warmup)
-    for (Runner* r : runners) r->solve(cell.states.front());
+    for (const auto& r : runners) r->solve(cell.states.front());
   sampleFloor();
   const auto start = Clock::now();
   round(0);
@@ -132,8 +132,8 @@ Cell runCell(Cell cell, const std::vector<Runner*>& runners, const Timing& t, Fl
 
 void Checks::add(const std::string& name, double tolerance, double value, bool pass,
                  const std::string& note) {
-  auto it = std::find_if(list_.begin(), list_.end(), [&](const Check& c) { return c.name == name; });
-  if (it == list_.end()) it = list_.insert(list_.end(), {name, tolerance, -INFINITY, true, {}});
+  auto it = std::find_if(list.begin(), list.end(), [&](const Check& c) { return c.name == name; });
+  if (it == list.end()) it = list.insert(list.end(), {name, tolerance, -INFINITY, true, {}});
   it->worst = std::max(it->worst, std::isnan(value) ? INFINITY : value);
   it->ok = it->ok && pass;
   if (!note.empty()) it->notes.push_back(note);
@@ -141,12 +141,12 @@ void Checks::add(const std::string& name, double tolerance, double value, bool p
 
 bool Checks::report() const {
   std::printf("\nchecks (never timing; a failure makes the exit status 1):\n");
-  for (const Check& c : list_) {
+  for (const Check& c : list) {
     std::printf("  %-4s %s: worst %.3e (tolerance %.1e)\n", c.ok ? "ok" : "FAIL", c.name.c_str(), c.worst,
                 c.tolerance);
     for (const std::string& n : c.notes) std::printf("         %s\n", n.c_str());
   }
-  return std::all_of(list_.begin(), list_.end(), [](const Check& c) { return c.ok; });
+  return std::all_of(list.begin(), list.end(), [](const Check& c) { return c.ok; });
 }
 
 bool Options::flag(const std::string& name) {

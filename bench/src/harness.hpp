@@ -1,8 +1,6 @@
 #pragma once
-// The benchmark harness, shared by every experiment. A solver is a Runner (kido's or crocoddyl's, one
-// interface); a cell runs several runners over the same initial states, interleaved, with warm-up, a time
-// budget and the dynamics floor sampled between its repeats; checks go into one registry that sets the exit
-// status; everything ends up in one JSON file, which bench/plot.py plots.
+// The harness: a solver is a Runner (kido's or crocoddyl's); a cell runs runners over the same states,
+// interleaved, with warm-up, a time budget and the dynamics floor; Checks set the exit status; one JSON file.
 #include <Eigen/Core>
 #include <chrono>
 #include <functional>
@@ -19,8 +17,7 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point start);
 std::string strf(const char* format, ...) __attribute__((format(printf, 1, 2)));  ///< printf to a string
 
-/// Median, quartiles and range (linear interpolation between order statistics).
-struct Summary {
+struct Summary {  ///< median, quartiles, range (linear interpolation between order statistics)
   std::size_t count = 0;
   double median = 0, q1 = 0, q3 = 0, min = 0, max = 0;
 };
@@ -56,11 +53,10 @@ struct J {
   static std::string number(double x);
 };
 
-/// One iterate of a solve (iterate 0: the initial guess) and one solve, as every solver reports them.
-struct Iterate {
+struct Iterate {  ///< one iterate of a solve (0: the initial guess), as the solver reports it
   double measure, cost, feasibility, gradient, step, regularisation, time_ms;
 };
-struct Solve {
+struct Solve {    ///< one solve, as every solver reports it
   double ms = 0;  ///< wall time of the solver's solve() alone
   int iterations = 0;
   double cost = 0, initial_cost = NAN, stop = 0;  ///< stop: kido's KKT error, crocoddyl's stopping value
@@ -77,17 +73,16 @@ class Runner {
  public:
   virtual ~Runner() = default;
   virtual Solve solve(const State& x) = 0;
-  /// q, v (N + 1) and u (N) of the last solve; a instead of u for crocoddyl's inverse-dynamics model.
+  /// q, v (N + 1) and u (N) of the last solve (crocoddyl's inverse dynamics: a instead of u).
   virtual kido::Solution trajectory() const = 0;
-  /// The cost this solver's problem assigns to a trajectory (q, v, a and u set).
-  virtual double cost(const kido::Solution& trajectory) = 0;
+  virtual double cost(const kido::Solution& trajectory) = 0;  ///< of a trajectory with q, v, a and u
   std::string name, settings;  ///< settings: what was set, what was left at the defaults, the initial guess
   double tolerance = 0;        ///< its convergence threshold on Solve::stop
   int threads = 1;             ///< as the solver itself reports it
 };
 
 /// Per-call times (us) of RNEA and its derivatives on 64 random states, one pinocchio::Data (hot caches): the
-/// floor of an inverse-dynamics iteration is N (t_RNEA + t_dRNEA). In dynamics.cpp.
+/// floor of an inverse-dynamics iteration is N (t_RNEA + t_dRNEA). In arm.cpp.
 struct Floor {
   Floor(const pinocchio::Model& model, unsigned seed);
   void sample(int batches, int calls_per_batch);
@@ -99,15 +94,13 @@ struct Floor {
   double sink = 0;  ///< keeps the calls observable to the optimiser
 };
 
-/// How a cell is timed: repeats = budget / (time of the first repeat), clamped to [min, max].
-struct Timing {
+struct Timing {        ///< repeats = budget / (time of the first repeat), clamped to [min, max]
   bool warmup = true;  ///< one untimed solve of every runner from the first state
   int min_repeats = 1, max_repeats = 1;
   double budget_s = 0;
   int floor_batches = 0;  ///< per repeat, 50 calls each
 };
-/// One runner over a cell's states.
-struct Series {
+struct Series {  ///< one runner over a cell's states
   std::string name, settings;
   double tolerance = 0;
   std::vector<Solve> solves;            ///< per state: the first timed repeat
@@ -128,13 +121,10 @@ struct Cell {
 };
 /// Called after every recorded solve (the first repeat), before the next solve: checks read its trajectory.
 using AfterSolve = std::function<void(std::size_t runner, std::size_t state, Solve& solve)>;
-/// For each repeat, for each state, every runner in turn; the floor (if any) sampled before each repeat.
-/// Prints a line per runner: outcomes, iterations and times of the converged solves, the extra figures'
-/// maxima.
-Cell runCell(Cell cell, const std::vector<Runner*>& runners, const Timing& timing, Floor* floor = nullptr,
-             const AfterSolve& after = {});
-/// A line per runner: outcomes, iterations and solve times of the converged solves, the extra figures'
-/// maxima.
+/// For each repeat, for each state, every runner in turn; the floor (if any) sampled before each repeat; then
+/// printCell: a line per runner (outcomes, iterations and solve times when converged, the extras' maxima).
+Cell runCell(Cell cell, const std::vector<std::unique_ptr<Runner>>& runners, const Timing& timing,
+             Floor* floor = nullptr, const AfterSolve& after = {});
 void printCell(const Cell& cell);
 
 /// Correctness checks, never timing (bench/plot.py reports the speed goals); a failure makes the exit
@@ -149,10 +139,7 @@ class Checks {
   };
   void add(const std::string& name, double tolerance, double value, bool pass, const std::string& note = "");
   bool report() const;  ///< prints them; true if all passed
-  const std::vector<Check>& list() const { return list_; }
-
- private:
-  std::vector<Check> list_;
+  std::vector<Check> list;
 };
 
 /// The command line: --name value pairs and --flags; finish() rejects what no experiment read.
@@ -176,8 +163,8 @@ class Options {
 std::string loadAverage();
 void printMachine(
     const std::string& title);  ///< the header of every experiment: title, machine, versions, load
-/// Prints the checks and writes the JSON: `fields` plus machine, versions, cells, checks and goals. Returns
-/// the exit status: 0, 1 if a check failed, 2 if the file cannot be written.
+/// Prints the checks and writes the JSON: `fields`, machine, versions, cells, checks. The exit status: 0, 1
+/// if a check failed, 2 if the file cannot be written.
 int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells, const Checks& checks,
               const std::string& load_start);
 

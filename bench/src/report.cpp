@@ -124,7 +124,7 @@ int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells,
               const std::string& load_start) {
   const bool ok = checks.report();
   std::vector<J> out, checked;
-  for (const Checks::Check& c : checks.list())
+  for (const Checks::Check& c : checks.list)
     checked.push_back(
         J::object("name", c.name, "worst", c.worst, "tolerance", c.tolerance, "ok", c.ok, "notes", c.notes));
   for (const Cell& c : cells) {

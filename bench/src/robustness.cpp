@@ -1,8 +1,5 @@
-// The paper's Fig. 2 robustness experiment with many trials: the 7-DOF arm problem (T = 1 s, N = 50) from
-// random initial states, solved by four kido variants and crocoddyl 3.2.1's FDDP and DDP at their defaults
-// (adaptive regularisation on). Per solver: converged / diverged / stalled, iterations and time to converge;
-// per trial and iterate its optimality measure (kido: KKT error; crocoddyl: its stopping value), plotted by
-// bench/plot.py.
+// The paper's Fig. 2 with many trials: the 7-DOF arm (T = 1 s, N = 50) from random initial states, four kido
+// variants and crocoddyl's FDDP and DDP at their defaults; outcomes, iterations, times, per-iterate measures.
 #include <cstdio>
 
 #include "arm.hpp"
@@ -93,20 +90,10 @@ int runRobustness(Options& o) {
   };
   Timing timing;
   timing.warmup = false;
-  std::vector<Runner*> runners;
-  for (const auto& s : solvers) runners.push_back(s.get());
-  const std::vector<Cell> cells = {runCell({"panda", 7, 50, 1, states}, runners, timing, nullptr, after)};
-  const J fields = J::object(
-      "benchmark", "robustness_fig2", "mode", quick ? "quick" : "full", "problem", arm.json(),
-      "initial_states",
-      "trial t: mt19937(seed + t); q0 = 7 draws U[-1, 1] clipped into the joint limits, then v0 = 7 draws "
-      "U[-10, 10]",
-      "seed", seed, "trials", trials, "max_iterations", max_iterations, "outcomes",
-      "converged: the solver's own test (kido: KKT <= 1e-8; crocoddyl: solve() true). diverged: exception, "
-      "non-finite values (history or returned trajectory), a numerical failure reported by kido, or final "
-      "cost > "
-      "1e3 x the initial guess's. stalled: any other end (iteration cap, line search failure, crocoddyl's "
-      "regularisation at reg_max)");
+  const std::vector<Cell> cells = {runCell({"panda", 7, 50, 1, states}, solvers, timing, nullptr, after)};
+  const J fields =
+      J::object("benchmark", "robustness_fig2", "mode", quick ? "quick" : "full", "problem", arm.json(),
+                "seed", seed, "trials", trials, "max_iterations", max_iterations);  // BENCHMARKS.md
   return finishRun(json, fields, cells, checks, load_start);
 }
 

@@ -49,8 +49,7 @@ Sweep describe(Options& o, bool quick) {
     return std::pair(name, MakeRunner([=](const Arm& arm, int N, int threads) -> std::unique_ptr<Runner> {
                        kido::SolverOptions o;
                        o.max_iterations = it, o.threads = threads;
-                       o.line_search = o.switch_to_exact_hessian =
-                           !paper;  // the paper: full Gauss-Newton steps
+                       o.line_search = o.switch_to_exact_hessian = !paper;  // paper: full Gauss-Newton
                        return std::make_unique<KidoRunner>(name, armProblem(arm, N), o);
                      }));
   };
@@ -191,12 +190,11 @@ int runSweep(Options& o) {
     cases.push_back(arm.json());
     for (int N : s.horizons)
       for (int threads : s.threads) {
-        std::vector<std::unique_ptr<Runner>> owned;
-        std::vector<Runner*> runners;
+        std::vector<std::unique_ptr<Runner>> runners;
         for (const auto& solver : s.solvers) {
-          runners.push_back(owned.emplace_back(solver.second(arm, N, threads)).get());
-          checks.add("every solver runs the requested thread count (|difference|)", 0,
-                     std::abs(runners.back()->threads - threads), runners.back()->threads == threads);
+          const int t = runners.emplace_back(solver.second(arm, N, threads))->threads;
+          checks.add("every solver runs the requested thread count (|difference|)", 0, std::abs(t - threads),
+                     t == threads);
         }
         Floor floor(arm.robot->model(), s.seed + 4);
         cells.push_back(runCell({arm.name, arm.robot->nv(), N, threads, states}, runners, s.timing, &floor));
