@@ -1,0 +1,80 @@
+#pragma once
+// The fixed-base arm problem of every experiment (the paper's costs (28)/(29)): robots, initial states,
+// kido's runner, the crocoddyl adapter (croc.cpp), and the replay of a trajectory through pinocchio's own
+// dynamics.
+#include "harness.hpp"
+
+namespace bench {
+
+/// A robot and the references q_ref_j = 0 (j even), pi/2 (j odd) clipped into the joint limits, u_ref =
+/// g(q_ref): running dt (0.5|q - q_ref|^2 + 0.5|v|^2 + 0.5e-3|u - u_ref|^2), terminal 0.5|q_N - q_ref|^2 +
+/// 0.5|v_N|^2, T = 1 s. panda (7 DOF), iiwa (7, from `iiwa_urdf`), baxter (14), talos (32):
+/// example-robot-data's URDFs in `robots_dir` (or `urdf`), fixed base, joints locked at the neutral
+/// configuration.
+struct Arm {
+  std::string name, description, urdf, missing;  ///< missing: why there is no URDF (then no robot)
+  std::vector<std::string> locked_joints;
+  std::shared_ptr<kido::Robot> robot;
+  VectorXd q_ref, u_ref;
+  J json() const;
+};
+Arm makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf = "",
+            const std::string& urdf = "");
+std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages);
+/// `count` states from mt19937(seed), each nv draws of q uniform in [-1, 1] clipped into the limits shrunk by
+/// `margin`, then nv of v uniform in [-v_scale, v_scale].
+std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed, double v_scale,
+                              double margin = 0);
+
+/// kido::Solver, initialised as in the paper (q_i = q0, v_i = v0, a_i = u_i = 0, multipliers 0).
+class KidoRunner : public Runner {
+ public:
+  KidoRunner(const std::string& name, std::shared_ptr<kido::Problem> problem,
+             const kido::SolverOptions& options);
+  Solve solve(const State& x) override;
+  kido::Solution trajectory() const override { return solver_.solution(); }
+  double cost(const kido::Solution& trajectory) override;
+
+ private:
+  std::shared_ptr<kido::Problem> problem_;
+  kido::Solver solver_;
+};
+
+/// crocoddyl 3.2.1: FDDP, DDP, BoxFDDP on DifferentialActionModelFreeFwdDynamics (controls u); Intro on
+/// DifferentialActionModelFreeInvDynamics (controls a, the torque cost by ResidualModelJointEffort). Initial
+/// guess x_i = (q0, v0), u_i = problem.quasiStatic; semi-implicit Euler.
+enum class CrocMethod { FDDP, DDP, BoxFDDP, Intro };
+struct CrocSpec {
+  const Arm* arm = nullptr;
+  int num_stages = 50;
+  int threads = 1;  ///< crocoddyl's default is 2 whatever the machine: always set
+  int max_iterations = 100;
+  bool record = false;      ///< a callback records every iteration, and the initial guess's cost
+  VectorXd torque_limit{};  ///< BoxFDDP: the box [-limit, limit] on every running node
+  double th_stop = 0;       ///< > 0: set; otherwise crocoddyl's default
+};
+std::unique_ptr<Runner> makeCroc(const std::string& name, CrocMethod method, const CrocSpec& spec);
+/// Largest |a_crocoddyl - pinocchio::aba| over random (q, v, u): far above 1e-9, libcrocoddyl (compiled
+/// against its own pinocchio) and the pinocchio headers disagree on the Model layout.
+double crocAbaMismatch(const pinocchio::Model& model, int samples, unsigned seed);
+
+/// A trajectory against pinocchio::aba driven by its torques with kido's explicit Euler q+ = q (+) dt v,
+/// v+ = v + dt aba(q, v, u) (inf-norms over q and v, maxima over the stages).
+struct Replay {
+  double rollout = 0;   ///< one open-loop simulation from (q_0, v_0)
+  double one_step = 0;  ///< one step from each (q_i, v_i, u_i) against (q_i+1, v_i+1)
+  /// max_i one-step defect / ((1 + |M(q_i)^-1|_2) kkt + 1e-12): at most 1 when the trajectory satisfies the
+  /// dynamics to within the KKT error, since defect_i <= |(4)| + |M^-1| |dt (ID - u)|.
+  double ratio = 0;
+};
+Replay replay(const pinocchio::Model& model, const kido::Solution& s, double kkt);
+/// The replay check. The rollout amplifies the ~1e-14 one-step defects through N steps of unstable dynamics
+/// (~2e-6 on Talos at N = 100): it catches gross errors only.
+constexpr double kOneStepTolerance = 1e-8, kRolloutTolerance = 1e-4;
+inline bool replayPasses(const Replay& r) {
+  return r.one_step <= kOneStepTolerance && r.rollout <= kRolloutTolerance;
+}
+/// A smooth, deliberately infeasible trajectory: q from q0 to q_ref, random v and a, u = ID(q, v, a).
+kido::Solution commonTrajectory(const Arm& arm, const VectorXd& q0, int num_stages, unsigned seed);
+
+}  // namespace bench
