@@ -2,12 +2,8 @@ cmake_minimum_required(VERSION 3.22)
 project(kido_bench LANGUAGES CXX)
 # Standalone benchmark project: kido (installed package) against crocoddyl 3.2.1 (cmeel wheel), in C++.
 # Configure with -DCMAKE_PREFIX_PATH="<kido prefix>;<cmeel prefix>"; see bench/run.sh.
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Release)
-endif()
+set(CMAKE_BUILD_TYPE Release CACHE STRING "Release: the figures are of optimised code")
 set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
 # -O3, and no -march=native: any AVX flag breaks Eigen's alignment ABI with the wheels (toolchain.md).
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 find_package(kido CONFIG REQUIRED)
@@ -23,8 +19,8 @@ endforeach()
 message(STATUS "bench: kido ${kido_VERSION}, crocoddyl ${crocoddyl_VERSION}, robots in '${KIDO_BENCH_ERD_ROBOTS_DIR}'")
 
 # One executable; croc.cpp and arm.cpp are the translation units heavy with crocoddyl and pinocchio.
-add_executable(bench src/main.cpp src/harness.cpp src/report.cpp src/arm.cpp src/croc.cpp src/sweep.cpp
-                     src/robustness.cpp src/constrained.cpp)
+file(GLOB sources CONFIGURE_DEPENDS src/*.cpp)
+add_executable(bench ${sources})
 target_link_libraries(bench PRIVATE kido::kido crocoddyl::crocoddyl)
 target_compile_options(bench PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(bench PRIVATE KIDO_BENCH_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}"

@@ -1,10 +1,10 @@
 """Plots a JSON of bench/ and prints its tables (bench/run.sh calls it after every run).
 
-Usage: python bench/plot.py JSON [--out-prefix PREFIX] [--table]. Sweep: PREFIX_threads<k>.png (bars of the
-time per iteration per robot, N, solver and the floor; whiskers IQR) and PREFIX_ratios.png; --table: the table
-and goals of BENCHMARKS.md. Robustness: PREFIX.png, log10 of each trial's optimality measure per iteration, a
-panel per solver (kido: KKT error; crocoddyl: its stop value |d_0 + d_1/2|: compare shapes, not levels).
-Constrained (--table): the per-state table. PREFIX: next to the JSON, fig1 or robustness_fig2 (+ _quick).
+Usage: python bench/plot.py JSON [--out-prefix PREFIX] [--table]. Sweep: PREFIX_threads<k>.png, bars of the time
+per iteration per robot, N, solver and the floor (whiskers IQR); --table: BENCHMARKS.md's table and goals.
+Robustness: PREFIX.png, log10 of each trial's optimality measure per iteration, a panel per solver (kido: KKT
+error; crocoddyl: its stop value |d_0 + d_1/2|: compare shapes, not levels). Constrained (--table): the
+per-state table. PREFIX: next to the JSON, fig1 or robustness_fig2 (+ _quick).
 """
 
 import argparse
@@ -26,6 +26,10 @@ OUTCOMES = {"converged": "tab:blue", "stalled": "tab:orange", "diverged": "tab:r
 
 def solver(cell, name):
     return next(s for s in cell["solvers"] if s["solver"] == name)
+
+
+def col(s, key):  # one figure of every solve (state) of a solver
+    return [r[key] for r in s["solves"]]
 
 
 def it_ms(cell, name):
@@ -51,12 +55,11 @@ def sweep_bars(data, threads, out):
     x, width = np.arange(len(robots)), 0.8 / len(COLOURS)
     for ax, N in zip(axes[0], horizons):
         for k, (name, colour) in enumerate(COLOURS.items()):
-            med, lo, hi = [], [], []
-            for c in (cells.get((robot, N, threads)) for robot, _ in robots):
-                s = solver(c, name)["iter_ms"] if c and name != "floor" else {}
-                med.append(it_ms(c, name) if c else np.nan)
-                lo.append(med[-1] - s["q1"] if s else 0)
-                hi.append(s["q3"] - med[-1] if s else 0)
+            found = [cells.get((robot, N, threads)) for robot, _ in robots]
+            med = [it_ms(c, name) if c else np.nan for c in found]
+            spread = [solver(c, name)["iter_ms"] if c and name != "floor" else None for c in found]
+            lo = [m - s["q1"] if s else 0 for m, s in zip(med, spread)]
+            hi = [s["q3"] - m if s else 0 for m, s in zip(med, spread)]
             label = "floor N(RNEA+dRNEA)" if name == "floor" else name
             offset = (k - (len(COLOURS) - 1) / 2) * width
             ax.bar(x + offset, med, width, yerr=[lo, hi], label=label, color=colour, capsize=2)
@@ -70,62 +73,48 @@ def sweep_bars(data, threads, out):
     save(fig, out)
 
 
-def sweep_ratios(data, out):
-    cells, x = data["cells"], np.arange(len(data["cells"]))
-    fig, ax = plt.subplots(figsize=(max(6, 0.7 * len(cells)), 4))
-    for dx, other, colour, goal in ((-0.2, "FDDP", "#1f77b4", 0.35), (0.2, "floor", "#7f7f7f", 1.5)):
-        ax.bar(
-            x + dx,
-            [it_ms(c, "kido") / it_ms(c, other) for c in cells],
-            0.4,
-            label=f"kido / {other}",
-            color=colour,
-        )
-        ax.axhline(goal, color=colour, ls="--", lw=0.8, label=f"goal {goal}x {other}")
-    ax.set_xticks(x, [f"{c['case']}\nN={c['N']} t={c['threads']}" for c in cells], fontsize=7)
-    ax.set_ylabel("ratio of median time per iteration")
-    ax.grid(axis="y", alpha=0.3)
-    ax.legend(fontsize=8)
-    save(fig, out)
-
-
 def sweep_table(data):
     header = "robot|nv|N|thr|reps|kido iter ms, median [IQR] (min–max)|kido-noLS|FDDP|DDP|Intro|floor|"
+    header += "kido/FDDP|kido/floor|kido iters|kido solve ms|FDDP iters|FDDP solve ms|load"
     rows = []
     for c in data["cells"]:
         k, f = solver(c, "kido"), solver(c, "FDDP")
         spread = "{median:.3f} [{q1:.3f}–{q3:.3f}] ({min:.3f}–{max:.3f})".format(**k["iter_ms"])
         others = [f"{it_ms(c, s):.3f}" for s in ("kido-noLS", "FDDP", "DDP", "Intro-invdyn", "floor")]
         ratios = [f"**{it_ms(c, 'kido') / it_ms(c, s):.2f}×**" for s in ("FDDP", "floor")]
-        its = [f"{min(s['iterations'])}–{max(s['iterations'])}" for s in (k, f)]
-        solves = [its[0], f"{k['solve_ms']['median']:.1f}", its[1], f"{f['solve_ms']['median']:.1f}"]
-        load = c["load_average_start"].split()[0]
-        rows.append(
-            [c["case"], c["nv"], c["N"], c["threads"], c["repeats"], spread, *others, *ratios, *solves, load]
-        )
-    header += "kido/FDDP|kido/floor|kido iters|kido solve ms|FDDP iters|FDDP solve ms|load"
+        its = [
+            (f"{min(col(s, 'iterations'))}–{max(col(s, 'iterations'))}", f"{s['solve_ms']['median']:.1f}")
+            for s in (k, f)
+        ]
+        solves = [*its[0], *its[1]]
+        head = [c["case"], c["nv"], c["N"], c["threads"], c["repeats"], spread]
+        rows.append(head + others + ratios + solves + [c["load_average_start"].split()[0]])
     return table(header.split("|"), rows)
 
 
 def sweep_goals(data):
     """The speed goals of issue 3 on the medians of the time per iteration (reported, never asserted)."""
-    goals = {
-        "kido <= 0.35x FDDP per iteration, 1 thread": [],
-        "kido <= 1.5x the floor, 7 DOF, N = 50, 1 thread": [],
-    }
-    goals["kido on 2 threads faster than on 1, N = 100"] = []
-    for c in data["cells"]:
-        key, kido = (c["case"], c["N"]), it_ms(c, "kido")
-        one = {(o["case"], o["N"]): o for o in data["cells"] if o["threads"] == 1}
-        values = [kido / it_ms(c, "FDDP"), kido / c["floor_ms"], kido / it_ms(one.get(key, c), "kido")]
-        wanted = [c["threads"] == 1, c["threads"] == 1 and c["nv"] == 7 and c["N"] == 50]
-        wanted.append(c["threads"] == 2 and c["N"] == 100 and key in one)
-        for items, value, bound, take in zip(goals.values(), values, (0.35, 1.5, 1), wanted):
-            items += [(f"{key[0]} N={key[1]} {value:.2f}", value <= bound)] if take else []
-    lines = [
-        f"{'MET' if all(ok for _, ok in v) else 'NOT'} {g}: {', '.join(t for t, _ in v)}"
-        for g, v in goals.items()
+    one = {(c["case"], c["N"]): c for c in data["cells"] if c["threads"] == 1}
+    goals = [  # (goal, bound, cell predicate, kido's time divided by this solver's, "1thread": kido's own)
+        ("kido <= 0.35x FDDP per iteration, 1 thread", 0.35, lambda c: c["threads"] == 1, "FDDP"),
+        (
+            "kido <= 1.5x the floor, 7 DOF, N = 50, 1 thread",
+            1.5,
+            lambda c: c["nv"] == 7 and c["N"] == 50,
+            "floor",
+        ),
+        ("kido on 2 threads faster than on 1, N = 100", 1, lambda c: c["N"] == 100, "1thread"),
     ]
+    lines = []
+    for goal, bound, wanted, other in goals:
+        cells = [c for c in data["cells"] if wanted(c) and (c["threads"] == 2) == (other == "1thread")]
+        cells = [c for c in cells if other != "1thread" or (c["case"], c["N"]) in one]
+        ref = [
+            it_ms(one[(c["case"], c["N"])], "kido") if other == "1thread" else it_ms(c, other) for c in cells
+        ]
+        values = [it_ms(c, "kido") / r for c, r in zip(cells, ref)]
+        text = ", ".join(f"{c['case']} N={c['N']} {v:.2f}" for c, v in zip(cells, values))
+        lines.append(f"{'MET' if all(v <= bound for v in values) else 'NOT'} {goal}: {text}")
     return "\n".join(lines)
 
 
@@ -133,11 +122,13 @@ def robustness_plot(data, out):
     solvers = data["cells"][0]["solvers"]
     fig, axes = plt.subplots(1, len(solvers), figsize=(4.2 * len(solvers), 4.2), squeeze=False)
     for ax, s in zip(axes[0], solvers):
-        outcomes = s["outcome"]
+        outcomes = col(s, "outcome")
         for t in sorted(
             range(len(outcomes)), key=lambda t: list(OUTCOMES).index(outcomes[t])
         ):  # failures on top
-            measures = takewhile(lambda v: v is not None, s["history"][t]["measure"])  # null: non-finite
+            measures = takewhile(
+                lambda v: v is not None, s["solves"][t]["history"]["measure"]
+            )  # null: non-finite
             ys, colour = [math.log10(max(abs(v), 1e-16)) for v in measures], OUTCOMES[outcomes[t]]
             failed = outcomes[t] != "converged"
             ax.plot(range(len(ys)), ys, color=colour, linewidth=0.7, alpha=0.8 if failed else 0.35)
@@ -155,16 +146,16 @@ def robustness_plot(data, out):
 
 def constrained_table(data):
     rows = data["cells"][0]["solvers"]
-    by, lines = {s["solver"]: s for s in rows}, []
-    torque, box = by["kido, torque limits"], by["crocoddyl BoxFDDP, torque box"]
-    for i in range(len(torque["cost"])):
+    by = {s["solver"]: s["solves"] for s in rows}
+    lines = []
+    for i, (torque, box) in enumerate(zip(by["kido, torque limits"], by["crocoddyl BoxFDDP, torque box"])):
+        runs = [r["solves"][i] for r in rows]
         cells = [
-            f"{r['iterations'][i]}{'' if r['converged'][i] else ' (not conv.)'} / {r['cost'][i]:.4f}"
-            for r in rows
+            f"{r['iterations']}{'' if r['converged'] else ' (not conv.)'} / {r['cost']:.4f}" for r in runs
         ]
-        excess = by["kido, no limits (reference)"]["extra"]["violation_torque"][i]
-        gap = f"{100 * (box['cost'][i] / torque['cost'][i] - 1):+.2f}%"
-        lines.append([i, *cells, gap, f"{excess:.2f}", f"{box['extra']['violation_velocity'][i]:.3f}"])
+        excess = by["kido, no limits (reference)"][i]["extra"]["violation_torque"]
+        gap = f"{100 * (box['cost'] / torque['cost'] - 1):+.2f}%"
+        lines.append([i, *cells, gap, f"{excess:.2f}", f"{box['extra']['violation_velocity']:.3f}"])
     extra = [
         "BoxFDDP cost vs kido torque",
         "unconstrained torque excess (N m)",
@@ -186,7 +177,6 @@ def main():
     if kind == "sweep":
         for threads in data["settings"]["threads"]:
             sweep_bars(data, threads, f"{prefix}_threads{threads}.png")
-        sweep_ratios(data, f"{prefix}_ratios.png")
     if kind == "robustness":
         robustness_plot(data, f"{prefix}.png")
     if args.table and kind in ("sweep", "constrained"):

@@ -8,36 +8,26 @@
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
-#include <random>
 
 namespace bench {
 
 namespace {
 
 struct RobotSpec {
-  const char *name, *description, *urdf;  ///< urdf: below example-robot-data's robots/ (iiwa: given)
+  const char *name, *urdf;  ///< urdf: below example-robot-data's robots/ (iiwa: given)
   std::vector<std::string> locked;
   int nv;
 };
-const RobotSpec kRobots[] = {
-    {"panda",
-     "Franka Panda (example-robot-data), panda_finger_joint1/2 locked",
-     "panda_description/urdf/panda.urdf",
-     {"panda_finger_joint1", "panda_finger_joint2"},
-     7},
-    {"iiwa", "KUKA LBR iiwa (the paper's arm; pybullet_data's kuka_iiwa/model.urdf)", "", {}, 7},
+const std::string kFingers[] = {"l_gripper_l_finger_joint", "l_gripper_r_finger_joint",
+                                "r_gripper_l_finger_joint", "r_gripper_r_finger_joint"};
+const RobotSpec kRobots[] = {  // Talos: 2x6 legs, 2 torso, 2x7 arms, 2 grippers, 2 head joints
+    {"panda", "panda_description/urdf/panda.urdf", {"panda_finger_joint1", "panda_finger_joint2"}, 7},
+    {"iiwa", "", {}, 7},
     {"baxter",
-     "Rethink Baxter (example-robot-data), both 7-joint arms; head_pan and the 4 gripper fingers locked",
      "baxter_description/urdf/baxter.urdf",
-     {"head_pan", "l_gripper_l_finger_joint", "l_gripper_r_finger_joint", "r_gripper_l_finger_joint",
-      "r_gripper_r_finger_joint"},
+     {"head_pan", kFingers[0], kFingers[1], kFingers[2], kFingers[3]},
      14},
-    {"talos",
-     "PAL Talos (example-robot-data talos_reduced.urdf) on a fixed base: 2x6 legs, 2 torso, 2x7 arms, "
-     "2 grippers, 2 head joints, none locked",
-     "talos_data/robots/talos_reduced.urdf",
-     {},
-     32}};
+    {"talos", "talos_data/robots/talos_reduced.urdf", {}, 32}};
 
 }  // namespace
 
@@ -46,7 +36,7 @@ Arm makeArm(const std::string& name, const std::string& robots_dir, const std::s
   const RobotSpec* spec =
       std::find_if(std::begin(kRobots), std::end(kRobots), [&](auto& r) { return r.name == name; });
   if (spec == std::end(kRobots)) throw std::invalid_argument("unknown robot " + name);
-  Arm arm{name, spec->description, urdf, "", spec->locked, nullptr, {}, {}};
+  Arm arm{name, urdf, "", spec->locked, nullptr, {}, {}};
   if (arm.urdf.empty()) arm.urdf = name == "iiwa" ? iiwa_urdf : robots_dir + "/" + spec->urdf;
   if (arm.urdf.empty() || !std::ifstream(arm.urdf).good()) {
     arm.missing = name == "iiwa" ? "no iiwa URDF (pybullet not importable in the venv; pass --iiwa-urdf PATH)"
@@ -63,9 +53,8 @@ Arm makeArm(const std::string& name, const std::string& robots_dir, const std::s
 }
 
 J Arm::json() const {
-  return J::object("name", name, "robot", description, "urdf", urdf, "locked_joints", locked_joints, "nq",
-                   robot->nq(), "nv", robot->nv(), "joint_names", robot->jointNames(), "q_ref", q_ref,
-                   "u_ref", u_ref);
+  return J::object("name", name, "urdf", urdf, "locked_joints", locked_joints, "nq", robot->nq(), "nv",
+                   robot->nv(), "joint_names", robot->jointNames(), "q_ref", q_ref, "u_ref", u_ref);
 }
 
 std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages) {
@@ -80,17 +69,29 @@ std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages) {
   return problem;
 }
 
+VectorXd Random::uniform(int size, double scale) {
+  return VectorXd::NullaryExpr(size, [&] { return scale * unit(rng); });
+}
+
+VectorXd Random::configuration(const pinocchio::Model& m, double unbounded_scale) {
+  VectorXd q(m.nq);
+  for (int j = 0; j < m.nq; ++j) {
+    const double lo = m.lowerPositionLimit[j], hi = m.upperPositionLimit[j];
+    q[j] = std::isfinite(lo) && std::isfinite(hi) ? lo + 0.5 * (unit(rng) + 1.0) * (hi - lo)
+                                                  : unbounded_scale * unit(rng);
+  }
+  return q;
+}
+
 std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed, double v_scale,
                               double margin) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Random random(seed);
   const VectorXd lo = robot.lowerPositionLimit().array() + margin,
                  hi = robot.upperPositionLimit().array() - margin;
-  std::vector<State> states(count, {VectorXd(robot.nv()), VectorXd(robot.nv())});
-  for (State& s : states) {
-    for (int j = 0; j < robot.nv(); ++j) s.q0[j] = unit(rng);
-    for (int j = 0; j < robot.nv(); ++j) s.v0[j] = v_scale * unit(rng);
-    s.q0 = s.q0.cwiseMax(lo).cwiseMin(hi);
+  std::vector<State> states;
+  for (int k = 0; k < count; ++k) {
+    const VectorXd q = random.uniform(robot.nv(), 1.0).cwiseMax(lo).cwiseMin(hi);
+    states.push_back({q, random.uniform(robot.nv(), v_scale)});
   }
   return states;
 }
@@ -98,11 +99,6 @@ std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed
 KidoRunner::KidoRunner(const std::string& runner_name, std::shared_ptr<kido::Problem> problem,
                        const kido::SolverOptions& o)
     : problem_(std::move(problem)), solver_(problem_, o) {
-  settings = strf(
-      "kido::Solver: line_search %d, exact_hessian %d, switch_to_exact_hessian %d, max_iterations %d, "
-      "kkt_tolerance %g, threads %d; guess q_i = q0, v_i = v0, a_i = u_i = 0; stop: KKT error (l2)",
-      o.line_search, o.exact_hessian, o.switch_to_exact_hessian, o.max_iterations, o.kkt_tolerance,
-      o.threads);
   name = runner_name, tolerance = o.kkt_tolerance, threads = o.threads;
 }
 
@@ -121,9 +117,7 @@ Solve KidoRunner::solve(const State& x) {
   s.iterations = r.iterations, s.cost = r.cost, s.stop = r.kkt_error, s.converged = r.converged();
   s.status = s.threw ? "exception" : kido::toString(r.status);
   if (!s.threw) s.reason = r.reason;
-  for (const kido::IterationStats& i : r.history)
-    s.history.push_back(
-        {i.kkt_error, i.cost, i.primal_residual, i.dual_residual, i.step_size, 0.0, i.time_ms});
+  for (const kido::IterationStats& i : r.history) s.history.push_back({i.kkt_error, i.cost, i.time_ms});
   s.initial_cost = s.history.empty() ? r.cost : s.history.front().cost;
   s.healthy = r.status != kido::SolverStatus::NumericalFailure;
   const kido::Solution& sol = solver_.solution();
@@ -141,20 +135,10 @@ double KidoRunner::cost(const kido::Solution& trajectory) {
 }
 
 Floor::Floor(const pinocchio::Model& m, unsigned seed) : model(m), data(m) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  auto draw = [&](double scale) {
-    return VectorXd(scale * VectorXd::NullaryExpr(m.nv, [&] { return unit(rng); }));
-  };
-  for (int k = 0; k < 64; ++k) {  // q uniform within the limits, v and a uniform in [-10, 10]
-    q.emplace_back(m.nq);
-    for (int j = 0; j < m.nq; ++j) {
-      const double lo = m.lowerPositionLimit[j], hi = m.upperPositionLimit[j];
-      q.back()[j] =
-          std::isfinite(lo) && std::isfinite(hi) ? lo + 0.5 * (unit(rng) + 1.0) * (hi - lo) : unit(rng);
-    }
-    v.push_back(draw(10)), a.push_back(draw(10));
-  }
+  Random random(seed);
+  for (int k = 0; k < 64; ++k)  // q uniform within the limits, v and a uniform in [-10, 10]
+    q.push_back(random.configuration(m, 1)), v.push_back(random.uniform(m.nv, 10)),
+        a.push_back(random.uniform(m.nv, 10));
   // Entries outside the kinematic tree's sparsity are never written by the derivatives (toolchain.md).
   data.dtau_dq.setZero(), data.dtau_dv.setZero(), data.M.setZero();
 }
@@ -211,14 +195,13 @@ Replay replay(const pinocchio::Model& model, const kido::Solution& s, double kkt
 kido::Solution commonTrajectory(const Arm& arm, const VectorXd& q0, int num_stages, unsigned seed) {
   const pinocchio::Model& model = arm.robot->model();
   pinocchio::Data data(model);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Random random(seed);
   kido::Solution sol(model.nq, model.nv, num_stages);
   for (int i = 0; i <= num_stages; ++i) {
     sol.q[i] = q0 + (static_cast<double>(i) / num_stages) * (arm.q_ref - q0);
-    sol.v[i] = VectorXd::NullaryExpr(model.nv, [&] { return 2.0 * unit(rng); });
+    sol.v[i] = random.uniform(model.nv, 2.0);
     if (i == num_stages) break;
-    sol.a[i] = VectorXd::NullaryExpr(model.nv, [&] { return 5.0 * unit(rng); });
+    sol.a[i] = random.uniform(model.nv, 5.0);
     sol.u[i] = pinocchio::rnea(model, data, sol.q[i], sol.v[i], sol.a[i]);
   }
   return sol;

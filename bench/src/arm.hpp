@@ -2,6 +2,8 @@
 // The fixed-base arm problem of every experiment (the paper's costs (28)/(29)): robots, initial states,
 // kido's runner, the crocoddyl adapter (croc.cpp), and the replay of a trajectory through pinocchio's own
 // dynamics.
+#include <random>
+
 #include "harness.hpp"
 
 namespace bench {
@@ -12,7 +14,7 @@ namespace bench {
 /// example-robot-data's URDFs in `robots_dir` (or `urdf`), fixed base, joints locked at the neutral
 /// configuration.
 struct Arm {
-  std::string name, description, urdf, missing;  ///< missing: why there is no URDF (then no robot)
+  std::string name, urdf, missing;  ///< missing: why there is no URDF (then no robot)
   std::vector<std::string> locked_joints;
   std::shared_ptr<kido::Robot> robot;
   VectorXd q_ref, u_ref;
@@ -21,6 +23,15 @@ struct Arm {
 Arm makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf = "",
             const std::string& urdf = "");
 std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages);
+/// Uniform draws from mt19937(seed), in the order of the calls.
+struct Random {
+  explicit Random(unsigned seed) : rng(seed) {}
+  VectorXd uniform(int size, double scale);  ///< entries in [-scale, scale]
+  /// Within the finite joint limits; coordinates without them in [-unbounded_scale, unbounded_scale].
+  VectorXd configuration(const pinocchio::Model& model, double unbounded_scale);
+  std::mt19937 rng;
+  std::uniform_real_distribution<double> unit{-1.0, 1.0};
+};
 /// `count` states from mt19937(seed), each nv draws of q uniform in [-1, 1] clipped into the limits shrunk by
 /// `margin`, then nv of v uniform in [-v_scale, v_scale].
 std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed, double v_scale,

@@ -15,7 +15,6 @@
 #include <crocoddyl/multibody/residuals/state.hpp>
 #include <crocoddyl/multibody/states/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
-#include <random>
 
 #include "arm.hpp"
 
@@ -65,11 +64,8 @@ struct Callback : crocoddyl::CallbackAbstract {
   void operator()(crocoddyl::SolverAbstract& solver) override {
     ++count;
     if (!record) return;
-    double qu = 0;
-    for (const VectorXd& q : static_cast<crocoddyl::SolverDDP&>(solver).get_Qu()) qu += q.squaredNorm();
     const double stop = solver.get_stop(), expected = std::abs(solver.get_d()[0] + 0.5 * solver.get_d()[1]);
-    history.push_back({stop, cost_before, solver.get_ffeas(), std::sqrt(qu), solver.get_steplength(),
-                       solver.get_preg(), msSince(start)});
+    history.push_back({stop, cost_before, msSince(start)});
     cost_before = solver.get_cost();
     // crocoddyl 3.2.1's stop is |d_0 + d_1/2|, the expected decrease of a full step (what the plot says).
     const double rel = std::abs(stop - expected) / std::max({std::abs(stop), expected, 1e-300});
@@ -104,16 +100,7 @@ class CrocRunner : public Runner {
     if (spec.th_stop > 0) solver_->set_th_stop(spec.th_stop);
     callback_->record = spec.record;
     solver_->setCallbacks({callback_});
-    const crocoddyl::SolverDDP& s = *solver_;
-    const char* const names[] = {"FDDP", "DDP", "BoxFDDP", "Intro"};
-    const std::string settings_text = strf(
-        "crocoddyl::Solver%s on %s%s, IntegratedActionModelEuler; guess xs_i = (q0, v0), us_i = quasiStatic; "
-        "maxiter %d, nthreads %zu, th_stop %g%s, reg_min %g, reg_max %g; stop = |d_0 + d_1/2|",
-        names[static_cast<int>(method)],
-        method == CrocMethod::Intro ? "FreeInvDynamics (a)" : "FreeFwdDynamics (u)",
-        spec.torque_limit.size() ? " with the torque box" : "", spec.max_iterations, problem_->get_nthreads(),
-        s.get_th_stop(), spec.th_stop > 0 ? "" : " (default)", s.get_reg_min(), s.get_reg_max());
-    name = runner_name, settings = settings_text, tolerance = s.get_th_stop();
+    name = runner_name, tolerance = solver_->get_th_stop();
     threads = static_cast<int>(problem_->get_nthreads());
   }
 
@@ -188,18 +175,12 @@ double crocAbaMismatch(const pinocchio::Model& model, int samples, unsigned seed
   const Dam dam = armModels(model, VectorXd::Zero(model.nq), VectorXd::Zero(model.nv), false).first;
   auto data = dam->createData();
   pinocchio::Data pin(model);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Random random(seed);
   double worst = 0;
   for (int k = 0; k < samples; ++k) {
-    VectorXd x(model.nq + model.nv), u(model.nv);
-    for (int j = 0; j < model.nq; ++j) {
-      const double lo = model.lowerPositionLimit[j], hi = model.upperPositionLimit[j];
-      x[j] =
-          std::isfinite(lo) && std::isfinite(hi) ? lo + 0.5 * (unit(rng) + 1.0) * (hi - lo) : 3 * unit(rng);
-    }
-    for (int j = 0; j < model.nv; ++j) x[model.nq + j] = 5 * unit(rng);
-    for (int j = 0; j < model.nv; ++j) u[j] = 20 * unit(rng);
+    VectorXd x(model.nq + model.nv);
+    x << random.configuration(model, 3), random.uniform(model.nv, 5);
+    const VectorXd u = random.uniform(model.nv, 20);
     dam->calc(data, x, u);
     const double err = (data->xout - pinocchio::aba(model, pin, x.head(model.nq), x.tail(model.nv), u))
                            .lpNorm<Eigen::Infinity>();

@@ -84,7 +84,7 @@ void classify(Solve& s) {
 
 Cell runCell(Cell cell, const std::vector<std::unique_ptr<Runner>>& runners, const Timing& t, Floor* floor,
              const AfterSolve& after) {
-  for (const auto& r : runners) cell.series.push_back({r->name, r->settings, r->tolerance, {}, {}, true});
+  for (const auto& r : runners) cell.series.push_back({r->name, r->tolerance, {}, {}, true});
   cell.load_start = loadAverage();
   auto round = [&](int repeat) {
     for (std::size_t s = 0; s < cell.states.size(); ++s)

@@ -53,8 +53,8 @@ struct J {
   static std::string number(double x);
 };
 
-struct Iterate {  ///< one iterate of a solve (0: the initial guess), as the solver reports it
-  double measure, cost, feasibility, gradient, step, regularisation, time_ms;
+struct Iterate {                  ///< one iterate of a solve (0: the initial guess), as the solver reports it
+  double measure, cost, time_ms;  ///< measure: kido's KKT error, crocoddyl's stop value
 };
 struct Solve {    ///< one solve, as every solver reports it
   double ms = 0;  ///< wall time of the solver's solve() alone
@@ -76,9 +76,9 @@ class Runner {
   /// q, v (N + 1) and u (N) of the last solve (crocoddyl's inverse dynamics: a instead of u).
   virtual kido::Solution trajectory() const = 0;
   virtual double cost(const kido::Solution& trajectory) = 0;  ///< of a trajectory with q, v, a and u
-  std::string name, settings;  ///< settings: what was set, what was left at the defaults, the initial guess
-  double tolerance = 0;        ///< its convergence threshold on Solve::stop
-  int threads = 1;             ///< as the solver itself reports it
+  std::string name;
+  double tolerance = 0;  ///< its convergence threshold on Solve::stop
+  int threads = 1;       ///< as the solver itself reports it
 };
 
 /// Per-call times (us) of RNEA and its derivatives on 64 random states, one pinocchio::Data (hot caches): the
@@ -101,7 +101,7 @@ struct Timing {        ///< repeats = budget / (time of the first repeat), clamp
   int floor_batches = 0;  ///< per repeat, 50 calls each
 };
 struct Series {  ///< one runner over a cell's states
-  std::string name, settings;
+  std::string name;
   double tolerance = 0;
   std::vector<Solve> solves;            ///< per state: the first timed repeat
   std::vector<std::vector<double>> ms;  ///< per state, per repeat

@@ -1,92 +1,58 @@
-// What a run shows: a line per solver and cell on stdout, the checks, and the JSON file (bench/plot.py plots
-// it).
+// What a run shows: a line per solver and cell on stdout, the checks, and the JSON file for bench/plot.py.
 #include <cmath>
 #include <crocoddyl/config.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <pinocchio/config.hpp>
-#include <set>
 #include <thread>
 
 #include "harness.hpp"
 
 namespace bench {
 
-namespace {
-
-const std::pair<const char*, double Iterate::*> kHistory[] = {
-    {"measure", &Iterate::measure},   {"cost", &Iterate::cost}, {"feasibility", &Iterate::feasibility},
-    {"gradient", &Iterate::gradient}, {"step", &Iterate::step}, {"regularisation", &Iterate::regularisation},
-    {"time_ms", &Iterate::time_ms}};
-
-std::string fmt(const Summary& s, int digits) {
-  return s.count ? strf("%.*f [%.*f-%.*f] (%.*f-%.*f)", digits, s.median, digits, s.q1, digits, s.q3, digits,
-                        s.min, digits, s.max)
-                 : "-";
-}
-
-}  // namespace
-
 void printCell(const Cell& c) {
-  std::printf("\n%s (%d DOF), N = %d, %d thread(s): %d repeat(s) x %zu state(s), load %s -> %s",
-              c.name.c_str(), c.nv, c.N, c.threads, c.repeats, c.states.size(), c.load_start.c_str(),
-              c.load_end.c_str());
-  std::printf(std::isfinite(c.floor_ms) ? ", floor %.4f ms\n" : "\n", c.floor_ms);
+  std::printf(
+      "\n%s (%d DOF), N = %d, %d thread(s): %d repeat(s) x %zu state(s), load %s -> %s, floor %.4f ms\n",
+      c.name.c_str(), c.nv, c.N, c.threads, c.repeats, c.states.size(), c.load_start.c_str(),
+      c.load_end.c_str(), c.floor_ms);
   for (const Series& s : c.series) {
-    int n[3] = {0, 0, 0};
+    std::map<std::string, int> outcomes;
     std::vector<double> iterations;
-    std::map<std::string, double> worst;
-    for (const Solve& r : s.solves) {
-      ++n[r.outcome == "converged" ? 0 : r.outcome == "diverged" ? 1 : 2];
-      if (r.converged) iterations.push_back(r.iterations);
-      for (const auto& [key, x] : r.extra)
-        worst[key] = std::max(worst.count(key) ? worst[key] : -INFINITY, x);
-    }
+    for (const Solve& r : s.solves)
+      ++outcomes[r.outcome], r.converged ? iterations.push_back(r.iterations) : void();
+    const Summary it = summarize(iterations);
     std::printf(
-        "  %s%s: converged %d/%zu, diverged %d, stalled %d; converged: iterations %s, solve ms %s; %.4f ms "
-        "per iteration (median)",
-        s.name.c_str(), s.deterministic ? "" : " (not the same in every repeat)", n[0], s.solves.size(), n[1],
-        n[2], fmt(summarize(iterations), 0).c_str(), fmt(s.summary(false, true), 2).c_str(),
-        s.summary(true).median);
-    for (const auto& [key, x] : worst) std::printf("; max %s %.2e", key.c_str(), x);
-    std::printf("\n");
+        "  %s: %d/%zu converged (%d diverged), iterations %.0f [%.0f-%.0f], %.4f ms per iteration%s\n",
+        s.name.c_str(), outcomes["converged"], s.solves.size(), outcomes["diverged"], it.median, it.min,
+        it.max, s.summary(true).median, s.deterministic ? "" : " (repeats differ)");
     for (std::size_t i = 0; i < s.solves.size(); ++i)
       if (const Solve& r = s.solves[i]; !r.converged)
-        std::printf("    %s, state %zu: %s after %d iterations, stop %.3e, cost %.6g: %s\n",
-                    r.outcome.c_str(), i, r.status.c_str(), r.iterations, r.stop, r.cost, r.reason.c_str());
+        std::printf("    state %zu %s: %s after %d iterations: %s\n", i, r.outcome.c_str(), r.status.c_str(),
+                    r.iterations, r.reason.c_str());
   }
 }
 
 namespace {
 
-/// Per solver: the times' order statistics and, per state (its first repeat), what the solve gave.
+/// Per solver: the times' order statistics and, per state, what its first repeat gave.
 J json(const Series& s) {
-  std::vector<J> iterations, cost, converged, stop, initial_cost, status, outcome, reason, history;
-  std::set<std::string> keys;
-  for (const Solve& r : s.solves) {
-    iterations.push_back(r.iterations), cost.push_back(r.cost), converged.push_back(r.converged);
-    stop.push_back(r.stop), initial_cost.push_back(r.initial_cost), status.push_back(r.status);
-    outcome.push_back(r.outcome), reason.push_back(r.reason), history.emplace_back();
-    for (const auto& e : r.extra) keys.insert(e.first);
-    for (const auto& [key, field] : kHistory) {
-      std::vector<double> column;
-      for (const Iterate& i : r.history) column.push_back(i.*field);
-      history.back().add(key, column);
-    }
+  std::vector<J> solves;
+  for (std::size_t k = 0; k < s.solves.size(); ++k) {
+    const Solve& r = s.solves[k];
+    std::vector<double> measure, cost, ms;
+    for (const Iterate& i : r.history)
+      measure.push_back(i.measure), cost.push_back(i.cost), ms.push_back(i.time_ms);
+    J extra;
+    for (const auto& [key, x] : r.extra) extra.add(key, x);
+    solves.push_back(J::object("iterations", r.iterations, "cost", r.cost, "converged", r.converged, "stop",
+                               r.stop, "initial_cost", r.initial_cost, "status", r.status, "outcome",
+                               r.outcome, "reason", r.reason, "times_ms", s.ms[k], "extra", extra, "history",
+                               J::object("measure", measure, "cost", cost, "time_ms", ms)));
   }
-  J extra;  // the experiment's own figures per state, NaN (null) where a solve has none
-  for (const std::string& key : keys) {
-    std::vector<double> values;
-    for (const Solve& r : s.solves) values.push_back(r.extra.count(key) ? r.extra.at(key) : NAN);
-    extra.add(key, values);
-  }
-  J j = J::object("solver", s.name, "init", s.settings, "tolerance", s.tolerance, "solve_ms",
-                  s.summary(false), "iter_ms", s.summary(true), "converged_solve_ms", s.summary(false, true),
-                  "iterations", iterations, "cost", cost, "converged", converged, "final_stop_value", stop,
-                  "initial_cost", initial_cost, "status", status, "outcome", outcome, "reason", reason,
-                  "deterministic", s.deterministic, "times_ms", s.ms, "extra", extra);
-  return s.solves.empty() || s.solves.front().history.empty() ? j : j.add("history", history);
+  return J::object("solver", s.name, "tolerance", s.tolerance, "solve_ms", s.summary(false), "iter_ms",
+                   s.summary(true), "converged_solve_ms", s.summary(false, true), "deterministic",
+                   s.deterministic, "solves", solves);
 }
 
 J machine() {

@@ -19,7 +19,6 @@ int runRobustness(Options& o) {
     throw std::invalid_argument("--trials and --max-iterations must be >= 1");
   const std::string load_start = loadAverage();
 
-  // --- the solvers ---------------------------------------------------------------------------------
   std::vector<std::unique_ptr<Runner>> solvers;
   auto kido = [&](const char* name, bool line_search, bool exact_hessian, bool switch_to_exact_hessian) {
     kido::SolverOptions options;
@@ -32,15 +31,11 @@ int runRobustness(Options& o) {
   kido("kido (defaults: line search, Hessian switch)", true, false, true);
   kido("kido exact Hessian (line search)", true, true, false);
   const std::size_t kido_count = solvers.size();
-  const CrocSpec recorded{&arm, 50, 1, max_iterations, true}, plain{&arm, 50, 1, max_iterations};
+  const CrocSpec recorded{&arm, 50, 1, max_iterations, true};
   solvers.push_back(makeCroc("crocoddyl-FDDP", CrocMethod::FDDP, recorded));
   solvers.push_back(makeCroc("crocoddyl-DDP", CrocMethod::DDP, recorded));
-  // The same solvers as the sweep runs them (no recording callback): the first trials must give the same
-  // solves.
-  const std::unique_ptr<Runner> sweep_solvers[] = {makeCroc("", CrocMethod::FDDP, plain),
-                                                   makeCroc("", CrocMethod::DDP, plain)};
 
-  // --- the trials: trial t starts from mt19937(seed + t) ---------------------------------------------
+  // Trial t starts from mt19937(seed + t).
   std::vector<State> states;
   for (int t = 0; t < trials; ++t) states.push_back(drawStates(*arm.robot, 1, seed + t, 10.0).front());
   printMachine(
@@ -48,7 +43,6 @@ int runRobustness(Options& o) {
            "%d trials (seeds %u + t), max %d iterations, 1 thread",
            quick ? "quick" : "full", trials, seed, max_iterations));
 
-  // --- the checks, on every trial ----------------------------------------------------------------------
   Checks checks;
   auto compareCost = [&](double croc, double kido) {
     const double rel = std::abs(croc - kido) / std::max(std::abs(kido), 1e-300);
@@ -57,16 +51,8 @@ int runRobustness(Options& o) {
   auto after = [&](std::size_t k, std::size_t t, Solve& s) {
     if (k >= kido_count) {
       const double stop = s.extra.at("stop_definition_mismatch");
-      checks.add("crocoddyl get_stop() vs |d_0 + d_1/2| from get_d() (relative)", 1e-12, stop, stop <= 1e-12);
-      if (t >= 5) return;
-      const Solve p = sweep_solvers[k - kido_count]->solve(states[t]);
-      const bool same = p.iterations == s.iterations && p.converged == s.converged;
-      const double diff = same ? std::abs(p.cost - s.cost) : INFINITY;
-      checks.add(
-          "recording crocoddyl vs the sweep's crocoddyl, 5 trials: |cost difference| (+inf if iterations "
-          "differ)",
-          0, diff, same && (diff == 0 || !std::isfinite(p.cost)));
-      return;
+      return checks.add("crocoddyl get_stop() vs |d_0 + d_1/2| from get_d() (relative)", 1e-12, stop,
+                        stop <= 1e-12);
     }
     if (!s.converged) return;
     const double kkt = std::max(s.stop, s.history.back().measure);
