@@ -117,8 +117,7 @@ int runConstrained(Options& o) {
 
   // --- every solve: its trajectory against every limit (torque and velocity at i < N, position at i <= N) --
   Checks c;
-  double excess =
-      INFINITY;  // by how much the unconstrained optimum exceeds the torque limits, min over states
+  double excess = INFINITY;  // by how much the unconstrained optimum exceeds the torque limits (min)
   auto after = [&](std::size_t k, std::size_t i, Solve& s) {
     const kido::Solution t = rows[k]->trajectory();
     const std::size_t N = t.u.size();

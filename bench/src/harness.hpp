@@ -151,8 +151,8 @@ class Options {
   double number(const std::string& name, double fallback);
   int integer(const std::string& name, int fallback) { return static_cast<int>(number(name, fallback)); }
   std::vector<std::string> list(const std::string& name, const std::string& fallback);  ///< comma-separated
-  std::string json(const std::string& experiment,
-                   bool quick);  ///< --json, or bench_<experiment>[_quick].json
+  /// --json, or bench_<experiment>[_quick].json
+  std::string json(const std::string& experiment, bool quick);
   void finish() const;
 
  private:
@@ -161,8 +161,7 @@ class Options {
 };
 
 std::string loadAverage();
-void printMachine(
-    const std::string& title);  ///< the header of every experiment: title, machine, versions, load
+void printMachine(const std::string& title);  ///< the header of every run: title, machine, versions, load
 /// Prints the checks and writes the JSON: `fields`, machine, versions, cells, checks. The exit status: 0, 1
 /// if a check failed, 2 if the file cannot be written.
 int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells, const Checks& checks,

@@ -9,9 +9,7 @@ namespace bench {
 
 namespace {
 
-using MakeRunner = std::function<std::unique_ptr<Runner>(const Arm& arm, int N, int threads)>;
-
-/// The experiment: which robots, sizes and thread counts, which solvers, how many states and repeats.
+/// The experiment: which robots, sizes and thread counts, how many states and repeats.
 struct Sweep {
   std::vector<std::string> robots;
   std::vector<int> horizons, check_horizons, threads;
@@ -19,21 +17,20 @@ struct Sweep {
   double v_scale;
   unsigned seed;
   Timing timing;
-  std::vector<std::pair<std::string, MakeRunner>> solvers;
 };
 
 Sweep describe(Options& o, bool quick) {
-  auto integers = [](const std::vector<std::string>& list) {
+  auto integers = [&](const char* name, const char* fallback) {
     std::vector<int> out;
-    for (const std::string& x : list) out.push_back(std::stoi(x));
+    for (const std::string& x : o.list(name, fallback)) out.push_back(std::stoi(x));
     return out;
   };
   Sweep s;
   s.robots = o.list("robots", "panda,iiwa,baxter,talos");
   const bool horizons_given = !o.text("horizons", "").empty();  // else quick mode's cells: N = 50 only
-  s.check_horizons = integers(o.list("horizons", "50,100"));
+  s.check_horizons = integers("horizons", "50,100");
   s.horizons = quick && !horizons_given ? std::vector<int>{50} : s.check_horizons;
-  s.threads = integers(o.list("threads", "1,2"));
+  s.threads = integers("threads", "1,2");
   s.states = o.integer("states", quick ? 1 : 5);  // initial states per robot
   s.max_iterations = o.integer("max-iterations", 100);
   s.v_scale = o.number("v-scale", 10);  // v0 uniform in [-10, 10], as in the paper
@@ -44,23 +41,24 @@ Sweep describe(Options& o, bool quick) {
   t.budget_s = o.number("budget", 8), t.warmup = !quick, t.floor_batches = quick ? 2 : 5;
   if (s.states < 1 || s.max_iterations < 1 || t.min_repeats < 1 || s.horizons.empty() || s.threads.empty())
     throw std::invalid_argument("--states, --repeats, --min-repeats and --max-iterations must be >= 1");
-  const int it = s.max_iterations;
-  auto kido = [it](const std::string& name, bool paper) {
-    return std::pair(name, MakeRunner([=](const Arm& arm, int N, int threads) -> std::unique_ptr<Runner> {
-                       kido::SolverOptions o;
-                       o.max_iterations = it, o.threads = threads;
-                       o.line_search = o.switch_to_exact_hessian = !paper;  // paper: full Gauss-Newton
-                       return std::make_unique<KidoRunner>(name, armProblem(arm, N), o);
-                     }));
-  };
-  auto croc = [it](const std::string& name, CrocMethod method) {
-    return std::pair(name, MakeRunner([=](const Arm& arm, int N, int threads) {
-                       return makeCroc(name, method, {&arm, N, threads, it});
-                     }));
-  };
-  s.solvers = {kido("kido", false), kido("kido-noLS", true), croc("FDDP", CrocMethod::FDDP),
-               croc("DDP", CrocMethod::DDP), croc("Intro-invdyn", CrocMethod::Intro)};
   return s;
+}
+
+/// The solvers of a cell: kido (defaults), kido-noLS (the paper: full Gauss-Newton steps), crocoddyl's FDDP,
+/// DDP and Intro.
+std::vector<std::unique_ptr<Runner>> solvers(const Arm& arm, int N, int threads, int max_iterations) {
+  std::vector<std::unique_ptr<Runner>> out;
+  for (const bool paper : {false, true}) {
+    kido::SolverOptions o;
+    o.max_iterations = max_iterations, o.threads = threads,
+    o.line_search = o.switch_to_exact_hessian = !paper;
+    out.push_back(std::make_unique<KidoRunner>(paper ? "kido-noLS" : "kido", armProblem(arm, N), o));
+  }
+  const std::pair<const char*, CrocMethod> croc[] = {
+      {"FDDP", CrocMethod::FDDP}, {"DDP", CrocMethod::DDP}, {"Intro-invdyn", CrocMethod::Intro}};
+  for (const auto& [name, method] : croc)
+    out.push_back(makeCroc(name, method, {&arm, N, threads, max_iterations}));
+  return out;
 }
 
 /// Per robot, before the timings: the same costs everywhere, crocoddyl's dynamics are pinocchio's, kido's
@@ -125,17 +123,17 @@ void checkCell(const Cell& c, Checks& checks) {
 /// 4-9: the serial Riccati recursion, the expansion), timed apart at the first iterate, per thread count.
 void profile(const Arm& arm, const Sweep& s, const std::string& which, int N, int solves) {
   const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
-  const std::vector<std::string> keys = {"kido", "kido-noLS", "fddp", "ddp", "intro"};  // s.solvers' order
-  if (const std::size_t k = std::find(keys.begin(), keys.end(), which) - keys.begin(); k < keys.size()) {
-    const auto runner = s.solvers[k].second(arm, N, 1);
+  for (auto& runner : bench::solvers(arm, N, 1, s.max_iterations)) {
+    if (runner->name != which) continue;
     long iterations = 0;
     const auto start = Clock::now();
     for (int i = 0; i < solves; ++i) iterations += runner->solve(states[i % states.size()]).iterations;
-    std::printf("profile %s on %s, N=%d: %d solves, %ld iterations, %.4f ms per iteration\n", which.c_str(),
-                arm.name.c_str(), N, solves, iterations, msSince(start) / std::max(1L, iterations));
-    return;
+    return (void)std::printf("profile %s on %s, N=%d: %d solves, %ld iterations, %.4f ms per iteration\n",
+                             which.c_str(), arm.name.c_str(), N, solves, iterations,
+                             msSince(start) / std::max(1L, iterations));
   }
-  if (which != "phases") throw std::invalid_argument("--profile takes kido|kido-noLS|fddp|ddp|intro|phases");
+  if (which != "phases")
+    throw std::invalid_argument("--profile takes kido|kido-noLS|FDDP|DDP|Intro-invdyn|phases");
   auto problem = armProblem(arm, N);
   problem->setInitialState(states.front().q0, states.front().v0);
   for (int threads : s.threads) {
@@ -190,24 +188,20 @@ int runSweep(Options& o) {
     cases.push_back(arm.json());
     for (int N : s.horizons)
       for (int threads : s.threads) {
-        std::vector<std::unique_ptr<Runner>> runners;
-        for (const auto& solver : s.solvers) {
-          const int t = runners.emplace_back(solver.second(arm, N, threads))->threads;
-          checks.add("every solver runs the requested thread count (|difference|)", 0, std::abs(t - threads),
-                     t == threads);
-        }
+        const auto runners = solvers(arm, N, threads, s.max_iterations);
+        for (const auto& r : runners)
+          checks.add("every solver runs the requested thread count (|difference|)", 0,
+                     std::abs(r->threads - threads), r->threads == threads);
         Floor floor(arm.robot->model(), s.seed + 4);
         cells.push_back(runCell({arm.name, arm.robot->nv(), N, threads, states}, runners, s.timing, &floor));
         checkCell(cells.back(), checks);
       }
   }
   const Timing& t = s.timing;
-  const J settings = J::object(
-      "T", 1.0, "horizons", s.horizons, "check_horizons", s.check_horizons, "threads", s.threads, "states",
-      s.states, "v_scale", s.v_scale, "seed", s.seed, "max_iterations", s.max_iterations, "min_repeats",
-      t.min_repeats, "max_repeats", t.max_repeats, "budget_seconds_per_cell", t.budget_s, "warmup", t.warmup,
-      "discretisation", "kido: explicit Euler; crocoddyl: semi-implicit Euler", "floor",
-      "N (median t_RNEA + median t_dRNEA), single-threaded, sampled between the cell's repeats");
+  const J settings =
+      J::object("T", 1.0, "horizons", s.horizons, "threads", s.threads, "states", s.states, "v_scale",
+                s.v_scale, "seed", s.seed, "max_iterations", s.max_iterations, "repeats",
+                std::vector<int>{t.min_repeats, t.max_repeats}, "budget_s", t.budget_s);
   return finishRun(json,
                    J::object("benchmark", "sweep_fig1", "mode", quick ? "quick" : "full", "settings",
                              settings, "skipped", skipped, "cases", cases),
