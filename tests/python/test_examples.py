@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+TARGETS = ("forward", "back", "left", "right", "lowered", "pitched")  # examples/anymal_posture.py
 
 
 def test_demo_runs_and_writes_its_plot(tmp_path):
@@ -31,3 +32,20 @@ def test_demo_with_limits_converges_inside_them(tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "interior point:" in proc.stdout and "status: converged" in proc.stdout
     assert "max violation: 0.00e+00" in proc.stdout
+
+
+def test_anymal_posture_example_converges_and_writes_its_pictures(tmp_path):
+    """The paper's Fig. 3 example: six posture targets converge; the plots and the MuJoCo picture exist."""
+    prefix = tmp_path / "anymal"
+    proc = subprocess.run(
+        [sys.executable, os.path.join(ROOT, "examples", "anymal_posture.py"), "--out", str(prefix)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    summary = [line for line in proc.stdout.splitlines() if line.split()[:1] and line.split()[0] in TARGETS]
+    assert len(summary) == 6 and all(line.split()[1] == "converged" for line in summary), proc.stdout
+    assert (tmp_path / "anymal_trajectories.png").stat().st_size > 10_000
+    if "render skipped" not in proc.stdout:  # no OpenGL backend: the example says so and goes on
+        assert (tmp_path / "anymal_final.png").stat().st_size > 5_000
