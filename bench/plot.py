@@ -164,6 +164,21 @@ def constrained_table(data):
     return "per state: iterations / final cost\n\n" + table(["state", *by, *extra], lines)
 
 
+def legged_table(data):
+    header = "N|thr|reps|kido iter ms, median [IQR]|FDDP|Intro|floor|kido/FDDP|kido/Intro|kido iters|FDDP iters|"
+    header += "Intro iters|kido solve ms|FDDP solve ms|Intro solve ms"
+    rows = []
+    for c in data["cells"]:
+        k, f, i = c["solvers"]
+        spread = "{median:.3f} [{q1:.3f}–{q3:.3f}]".format(**k["iter_ms"])
+        times = [f"{s['iter_ms']['median']:.3f}" for s in (f, i)] + [f"{c['floor_ms']:.3f}"]
+        ratios = [f"**{k['iter_ms']['median'] / s['iter_ms']['median']:.2f}×**" for s in (f, i)]
+        its = [f"{min(col(s, 'iterations'))}–{max(col(s, 'iterations'))}" for s in (k, f, i)]
+        solves = [f"{s['solve_ms']['median']:.1f}" for s in (k, f, i)]
+        rows.append([c["N"], c["threads"], c["repeats"], spread, *times, *ratios, *its, *solves])
+    return table(header.split("|"), rows)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("json", type=Path)
@@ -179,6 +194,8 @@ def main():
             sweep_bars(data, threads, f"{prefix}_threads{threads}.png")
     if kind == "robustness":
         robustness_plot(data, f"{prefix}.png")
+    if args.table and kind == "legged":
+        print(legged_table(data))
     if args.table and kind in ("sweep", "constrained"):
         print(sweep_table(data) + "\n\n" + sweep_goals(data) if kind == "sweep" else constrained_table(data))
 

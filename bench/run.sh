@@ -5,7 +5,8 @@
 #   bash bench/run.sh                 # the Fig. 1 sweep (~10 min): build/bench/bench_sweep.json, fig1_*.png
 #   bash bench/run.sh --robustness    # Fig. 2, 200 trials: bench_robustness.json, robustness_fig2.png
 #   bash bench/run.sh --constrained   # the constrained arm (issue 4): bench_constrained.json
-#   bash bench/run.sh --quick         # the three quick modes (correctness checks): exit status 1 if one fails
+#   bash bench/run.sh --legged        # ANYmal's posture problem (issue 10): bench_legged.json
+#   bash bench/run.sh --quick         # the four quick modes (correctness checks): exit status 1 if one fails
 #   bash bench/run.sh --robots panda --horizons 50 --threads 1    # a subset; --help for every option
 # Environment: KIDO_VENV (default <repo>/.venv), KIDO_CMAKE_PREFIX, KIDO_BENCH_BUILD_DIR (default
 # <repo>/build/bench), KIDO_BENCH_JOBS (default 2), KIDO_BENCH_NO_PLOT=1. The sweep's KUKA iiwa needs
@@ -51,13 +52,13 @@ run() {  # run ARGS...: one experiment, then plot.py on the JSON its last line n
 }
 
 status=0 name=sweep
-for a in "$@"; do case "$a" in --robustness | --constrained) name=${a#--} ;; esac; done
+for a in "$@"; do case "$a" in --robustness | --constrained | --legged) name=${a#--} ;; esac; done
 IIWA_DIR="$("$VENV/bin/python" -c 'import pybullet_data; print(pybullet_data.getDataPath())' 2>/dev/null || true)"
 if [[ "$name" == sweep && " $* " != *" --iiwa-urdf "* && -f "$IIWA_DIR/kuka_iiwa/model.urdf" ]]; then
   set -- --iiwa-urdf "$IIWA_DIR/kuka_iiwa/model.urdf" "$@"  # the paper's KUKA iiwa, from pybullet's data
 fi
 run "$@" || status=$?
-if [[ "$name" == sweep && " $* " == *" --quick "* ]]; then  # and the quick modes of the other two
-  for other in robustness constrained; do run "--$other" --quick || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }; done
+if [[ "$name" == sweep && " $* " == *" --quick "* ]]; then  # and the quick modes of the others
+  for other in robustness constrained legged; do run "--$other" --quick || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }; done
 fi
 exit "$status"

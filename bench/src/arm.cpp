@@ -77,8 +77,8 @@ VectorXd Random::configuration(const pinocchio::Model& m, double unbounded_scale
   VectorXd q(m.nq);
   for (int j = 0; j < m.nq; ++j) {
     const double lo = m.lowerPositionLimit[j], hi = m.upperPositionLimit[j];
-    q[j] = std::isfinite(lo) && std::isfinite(hi) ? lo + 0.5 * (unit(rng) + 1.0) * (hi - lo)
-                                                  : unbounded_scale * unit(rng);
+    // hi - lo: pinocchio stores a free-flyer's missing limits as -/+ the largest double.
+    q[j] = std::isfinite(hi - lo) ? lo + 0.5 * (unit(rng) + 1.0) * (hi - lo) : unbounded_scale * unit(rng);
   }
   return q;
 }
@@ -136,9 +136,10 @@ double KidoRunner::cost(const kido::Solution& trajectory) {
 
 Floor::Floor(const pinocchio::Model& m, unsigned seed) : model(m), data(m) {
   Random random(seed);
-  for (int k = 0; k < 64; ++k)  // q uniform within the limits, v and a uniform in [-10, 10]
-    q.push_back(random.configuration(m, 1)), v.push_back(random.uniform(m.nv, 10)),
-        a.push_back(random.uniform(m.nv, 10));
+  for (int k = 0; k < 64; ++k) {  // q uniform within the limits (unit quaternions), v and a in [-10, 10]
+    q.push_back(random.configuration(m, 1)), v.push_back(random.uniform(m.nv, 10));
+    a.push_back(random.uniform(m.nv, 10)), pinocchio::normalize(m, q.back());
+  }
   // Entries outside the kinematic tree's sparsity are never written by the derivatives (toolchain.md).
   data.dtau_dq.setZero(), data.dtau_dv.setZero(), data.M.setZero();
 }

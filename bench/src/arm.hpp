@@ -6,6 +6,11 @@
 
 #include "harness.hpp"
 
+namespace crocoddyl {
+template <typename Scalar>
+class DifferentialActionModelAbstractTpl;
+}
+
 namespace bench {
 
 /// A robot and the references q_ref_j = 0 (j even), pi/2 (j odd) clipped into the joint limits, u_ref =
@@ -55,14 +60,16 @@ class KidoRunner : public Runner {
 /// DifferentialActionModelFreeInvDynamics (controls a, the torque cost by ResidualModelJointEffort). Initial
 /// guess x_i = (q0, v0), u_i = problem.quasiStatic; semi-implicit Euler.
 enum class CrocMethod { FDDP, DDP, BoxFDDP, Intro };
+using CrocModel = std::shared_ptr<crocoddyl::DifferentialActionModelAbstractTpl<double>>;
 struct CrocSpec {
-  const Arm* arm = nullptr;
+  const Arm* arm = nullptr;  ///< the arm problem's models, unless `models` (running, terminal) are given
   int num_stages = 50;
   int threads = 1;  ///< crocoddyl's default is 2 whatever the machine: always set
   int max_iterations = 100;
   bool record = false;      ///< a callback records every iteration, and the initial guess's cost
   VectorXd torque_limit{};  ///< BoxFDDP: the box [-limit, limit] on every running node
   double th_stop = 0;       ///< > 0: set; otherwise crocoddyl's default
+  std::pair<CrocModel, CrocModel> models{};  ///< another problem's (legged.cpp), with their own controls
 };
 std::unique_ptr<Runner> makeCroc(const std::string& name, CrocMethod method, const CrocSpec& spec);
 /// Largest |a_crocoddyl - pinocchio::aba| over random (q, v, u): far above 1e-9, libcrocoddyl (compiled

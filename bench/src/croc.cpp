@@ -82,15 +82,16 @@ class CrocRunner : public Runner {
  public:
   CrocRunner(const std::string& runner_name, CrocMethod method, const CrocSpec& spec)
       : spec_(spec), method_(method) {
-    const pinocchio::Model& model = spec.arm->robot->model();
-    auto [running, terminal] =
-        armModels(model, spec.arm->q_ref, spec.arm->u_ref, method == CrocMethod::Intro);
+    auto [running, terminal] = spec.models.first ? spec.models
+                               : armModels(spec.arm->robot->model(), spec.arm->q_ref, spec.arm->u_ref,
+                                           method == CrocMethod::Intro);
+    const auto& state = *running->get_state();
     if (spec.torque_limit.size()) running->set_u_lb(-spec.torque_limit), running->set_u_ub(spec.torque_limit);
     const std::vector<std::shared_ptr<crocoddyl::ActionModelAbstract>> runnings(
         spec.num_stages,
         std::make_shared<crocoddyl::IntegratedActionModelEuler>(running, 1.0 / spec.num_stages));
     problem_ = std::make_shared<crocoddyl::ShootingProblem>(
-        VectorXd::Zero(model.nq + model.nv), runnings,
+        VectorXd::Zero(state.get_nx()), runnings,
         std::make_shared<crocoddyl::IntegratedActionModelEuler>(terminal, 0.0));
     problem_->set_nthreads(spec.threads);
     if (method == CrocMethod::FDDP) solver_ = std::make_shared<crocoddyl::SolverFDDP>(problem_);
@@ -141,7 +142,8 @@ class CrocRunner : public Runner {
   }
 
   kido::Solution trajectory() const override {
-    const int nq = spec_.arm->robot->nq(), nv = spec_.arm->robot->nv();
+    const int nq = problem_->get_runningModels()[0]->get_state()->get_nq(),
+              nv = problem_->get_runningModels()[0]->get_state()->get_nv();
     kido::Solution sol(nq, nv, spec_.num_stages);
     for (int i = 0; i <= spec_.num_stages; ++i) {
       sol.q[i] = solver_->get_xs()[i].head(nq), sol.v[i] = solver_->get_xs()[i].tail(nv);

@@ -8,6 +8,7 @@ namespace bench {  // the experiments: sweep.cpp, robustness.cpp, constrained.cp
 int runSweep(Options& options);
 int runRobustness(Options& options);
 int runConstrained(Options& options);
+int runLegged(Options& options);
 }  // namespace bench
 
 const char* const kUsage = R"(usage: bench [--robustness | --constrained] [--quick] [--json PATH] [options]
@@ -21,6 +22,8 @@ const char* const kUsage = R"(usage: bench [--robustness | --constrained] [--qui
                 --robots-dir DIR
  --constrained  the constrained arm: --states 5 --repeats 20 (quick: 2, 2) --seed S --max-iterations 300
                 --robots-dir DIR
+ --legged       ANYmal's posture problem: --horizons 20,50 --threads 1,2 --states 5 --repeats 20 --budget 8
+                (quick: N = 20, 1 thread, 1 state, 1 repeat) --seed S --max-iterations 300 --robots-dir DIR
 Every run checks correctness, never timing: exit status 1 if a check fails, 2 on bad arguments.
 )";
 
@@ -37,6 +40,7 @@ int main(int argc, char** argv) {
   try {
     if (options.flag("robustness")) return bench::runRobustness(options);
     if (options.flag("constrained")) return bench::runConstrained(options);
+    if (options.flag("legged")) return bench::runLegged(options);
     return bench::runSweep(options);
   } catch (const std::invalid_argument& e) {
     return std::cerr << "bench: " << e.what() << "\n" << kUsage, 2;
