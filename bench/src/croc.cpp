@@ -83,8 +83,8 @@ class CrocRunner : public Runner {
   CrocRunner(const std::string& runner_name, CrocMethod method, const CrocSpec& spec)
       : spec_(spec), method_(method) {
     auto [running, terminal] = spec.models.first ? spec.models
-                               : armModels(spec.arm->robot->model(), spec.arm->q_ref, spec.arm->u_ref,
-                                           method == CrocMethod::Intro);
+                                                 : armModels(spec.arm->robot->model(), spec.arm->q_ref,
+                                                             spec.arm->u_ref, method == CrocMethod::Intro);
     const auto& state = *running->get_state();
     if (spec.torque_limit.size()) running->set_u_lb(-spec.torque_limit), running->set_u_ub(spec.torque_limit);
     const std::vector<std::shared_ptr<crocoddyl::ActionModelAbstract>> runnings(

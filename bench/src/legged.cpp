@@ -1,7 +1,7 @@
 // The ANYmal posture benchmark (issue 10; the paper's Fig. 3 problem): kido's inverse-dynamics contact path
 // against crocoddyl 3.2.1's FDDP on its contact forward dynamics and Intro on its contact inverse dynamics,
-// N = 20/50, 1/2 threads, interleaved. The costs are the same as far as crocoddyl expresses them; crocoddyl has
-// no hard inequalities, so its friction cones are quadratic-barrier costs and it has no joint limits.
+// N = 20/50, 1/2 threads, interleaved. The costs are the same as far as crocoddyl expresses them; crocoddyl
+// has no hard inequalities, so its friction cones are quadratic-barrier costs and it has no joint limits.
 #include <crocoddyl/core/activations/quadratic-barrier.hpp>
 #include <crocoddyl/core/activations/weighted-quadratic.hpp>
 #include <crocoddyl/core/costs/cost-sum.hpp>
@@ -41,7 +41,8 @@ constexpr double kMu = 0.5;
 Legged makeLegged(const std::string& robots_dir) {
   Legged l;
   const std::string dir = robots_dir + "/anymal_b_simple_description/";
-  l.robot = std::make_shared<kido::Robot>(kido::Robot::fromUrdfFile(dir + "robots/anymal.urdf", {}, {}, true));
+  l.robot =
+      std::make_shared<kido::Robot>(kido::Robot::fromUrdfFile(dir + "robots/anymal.urdf", {}, {}, true));
   l.robot->loadReferenceConfigurations(dir + "srdf/anymal.srdf");
   l.q_stand = l.q_ref = l.robot->referenceConfiguration("standing");
   l.q_ref.head<3>() += Eigen::Vector3d(0.05, 0.0, -0.03);
@@ -92,16 +93,21 @@ std::pair<CrocModel, CrocModel> crocModels(const Legged& l, const kido::Baumgart
   w_x << l.w_q, l.w_v;
   w_terminal << 10 * l.w_q, 100 * l.w_v;
   auto cost = [&](std::shared_ptr<ResidualModelAbstract> r, std::shared_ptr<ActivationModelAbstract> a = {}) {
-    return a ? std::make_shared<CostModelResidual>(state, a, r) : std::make_shared<CostModelResidual>(state, r);
+    return a ? std::make_shared<CostModelResidual>(state, a, r)
+             : std::make_shared<CostModelResidual>(state, r);
   };
-  auto running = std::make_shared<CostModelSum>(state, nu), terminal = std::make_shared<CostModelSum>(state, nu);
+  auto running = std::make_shared<CostModelSum>(state, nu),
+       terminal = std::make_shared<CostModelSum>(state, nu);
   auto weighted = [](const VectorXd& w) { return std::make_shared<ActivationModelWeightedQuad>(w); };
   running->addCost("state", cost(std::make_shared<ResidualModelState>(state, x_ref, nu), weighted(w_x)), 1);
-  terminal->addCost("state", cost(std::make_shared<ResidualModelState>(state, x_ref, nu), weighted(w_terminal)), 1);
-  running->addCost("a", cost(std::make_shared<ResidualModelJointAcceleration>(state, VectorXd::Zero(nv), nu)), 1e-2);
+  terminal->addCost("state",
+                    cost(std::make_shared<ResidualModelState>(state, x_ref, nu), weighted(w_terminal)), 1);
+  running->addCost("a", cost(std::make_shared<ResidualModelJointAcceleration>(state, VectorXd::Zero(nv), nu)),
+                   1e-2);
   const VectorXd no_torque = VectorXd::Zero(actuation->get_nu());
   if (inverse)
-    running->addCost("u", cost(std::make_shared<ResidualModelJointEffort>(state, actuation, no_torque, nu)), 1e-3);
+    running->addCost("u", cost(std::make_shared<ResidualModelJointEffort>(state, actuation, no_torque, nu)),
+                     1e-3);
   else
     running->addCost("u", cost(std::make_shared<ResidualModelControl>(state, nu)), 1e-3);
   const FrictionCone cone(Eigen::Matrix3d::Identity(), kMu, 4, true);  // inscribed pyramid, as kido's
@@ -111,16 +117,20 @@ std::pair<CrocModel, CrocModel> crocModels(const Legged& l, const kido::Baumgart
                                                                 pinocchio::LOCAL_WORLD_ALIGNED, nu,
                                                                 Eigen::Vector2d(gains.k_p, gains.k_v)));
     const pinocchio::Force f_ref(Eigen::Vector3d(0, 0, l.foot_force), Eigen::Vector3d::Zero());
-    running->addCost(foot + "_f", cost(std::make_shared<ResidualModelContactForce>(state, id, f_ref, 3, nu, !inverse)),
+    running->addCost(foot + "_f",
+                     cost(std::make_shared<ResidualModelContactForce>(state, id, f_ref, 3, nu, !inverse)),
                      1e-5);
-    auto barrier = std::make_shared<ActivationModelQuadraticBarrier>(ActivationBounds(cone.get_lb(), cone.get_ub()));
-    running->addCost(foot + "_cone",
-                     cost(std::make_shared<ResidualModelContactFrictionCone>(state, id, cone, nu, !inverse), barrier),
-                     10.0);
+    auto barrier =
+        std::make_shared<ActivationModelQuadraticBarrier>(ActivationBounds(cone.get_lb(), cone.get_ub()));
+    running->addCost(
+        foot + "_cone",
+        cost(std::make_shared<ResidualModelContactFrictionCone>(state, id, cone, nu, !inverse), barrier),
+        10.0);
   }
   if (inverse)
-    return {std::make_shared<DifferentialActionModelContactInvDynamics>(state, actuation, contacts, running),
-            std::make_shared<DifferentialActionModelContactInvDynamics>(state, actuation, contacts, terminal)};
+    return {
+        std::make_shared<DifferentialActionModelContactInvDynamics>(state, actuation, contacts, running),
+        std::make_shared<DifferentialActionModelContactInvDynamics>(state, actuation, contacts, terminal)};
   return {std::make_shared<DifferentialActionModelContactFwdDynamics>(state, actuation, contacts, running),
           std::make_shared<DifferentialActionModelContactFwdDynamics>(state, actuation, contacts, terminal)};
 }
@@ -132,19 +142,22 @@ int runLegged(Options& o) {
   std::vector<int> horizons, threads;
   for (const std::string& x : o.list("horizons", quick ? "20" : "20,50")) horizons.push_back(std::stoi(x));
   for (const std::string& x : o.list("threads", quick ? "1" : "1,2")) threads.push_back(std::stoi(x));
-  const int states_count = o.integer("states", quick ? 1 : 5), max_iterations = o.integer("max-iterations", 300);
+  const int states_count = o.integer("states", quick ? 1 : 5),
+            max_iterations = o.integer("max-iterations", 300);
   const unsigned seed = o.integer("seed", 20210530);
   Timing timing;
-  timing.max_repeats = o.integer("repeats", quick ? 1 : 20), timing.min_repeats = std::min(3, timing.max_repeats);
+  timing.max_repeats = o.integer("repeats", quick ? 1 : 20),
+  timing.min_repeats = std::min(3, timing.max_repeats);
   timing.budget_s = o.number("budget", 8), timing.warmup = !quick, timing.floor_batches = quick ? 2 : 5;
   const std::string json = o.json("legged", quick);
   const Legged l = makeLegged(o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR));
   o.finish();
   if (states_count < 1 || max_iterations < 1) throw std::invalid_argument("--states, --max-iterations >= 1");
   const std::string load_start = loadAverage();
-  printMachine(strf("kido legged benchmark (the paper's Fig. 3 posture problem): ANYmal, 4 point contacts; %s "
-                    "mode, %d initial state(s) (standing, v0 in [-0.2, 0.2]), T = 1 s",
-                    quick ? "quick" : "full", states_count));
+  printMachine(
+      strf("kido legged benchmark (the paper's Fig. 3 posture problem): ANYmal, 4 point contacts; %s "
+           "mode, %d initial state(s) (standing, v0 in [-0.2, 0.2]), T = 1 s",
+           quick ? "quick" : "full", states_count));
   std::vector<State> states;  // the standing pose, random initial velocities
   Random random(seed);
   for (int k = 0; k < states_count; ++k) states.push_back({l.q_stand, random.uniform(l.robot->nv(), 0.2)});
@@ -168,7 +181,8 @@ int runLegged(Options& o) {
         double passive = 0;
         for (const VectorXd& u : runners[0]->trajectory().u) passive = std::max(passive, u.head<6>().norm());
         checks.add("kido: converged, KKT error <= 1e-8 (1 = a miss)", 0, !s.converged, s.converged);
-        checks.add("kido: torques on the free-flyer, |u_base| max over stages", 1e-8, passive, passive <= 1e-8);
+        checks.add("kido: torques on the free-flyer, |u_base| max over stages", 1e-8, passive,
+                   passive <= 1e-8);
       };
       Floor floor(l.robot->model(), seed + 4);
       cells.push_back(runCell({"anymal", l.robot->nv(), N, t, states}, runners, timing, &floor, after));
