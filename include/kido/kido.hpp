@@ -2,8 +2,11 @@
 // Everything a C++ user of kido needs, in one include.
 #include "kido/build_info.hpp"
 #include "kido/ocp/constraint.hpp"
+#include "kido/ocp/contact.hpp"
+#include "kido/ocp/contact_constraints.hpp"
 #include "kido/ocp/cost.hpp"
 #include "kido/ocp/frame_costs.hpp"
+#include "kido/ocp/legged_costs.hpp"
 #include "kido/ocp/problem.hpp"
 #include "kido/ocp/state_costs.hpp"
 #include "kido/riccati/riccati.hpp"

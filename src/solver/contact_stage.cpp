@@ -16,6 +16,14 @@ ContactSet activeContacts(const Problem& problem, int stage) {
   return ContactSet(problem.robot(), contacts);
 }
 
+template <class M>
+bool isNonNegativeDiagonal(const M& A) {
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index i = 0; i < A.rows(); ++i)
+      if (i == j ? !(A(i, i) >= 0) : A(i, j) != 0) return false;
+  return true;
+}
+
 /// Base block (6 x 6, the free-flyer) of A_qq = -J2⁻¹ J1 and A_qv = -Δτ J2⁻¹, and b_q = -J2⁻¹ r_q.
 void stateEquationBase(const ContactStageData& c, double dt, ConstrainedLQStage& lq) {
   const Matrix6 J2_inv = c.J2_base.inverse();  // 6 x 6, fixed size: no heap
@@ -132,8 +140,15 @@ void evaluateContactStage(const Problem& problem, int i, const Solution& s, Robo
   Q.bottomLeftCorner(nf, 3 * n) = H.block(4 * n, 0, nf, 3 * n);
   Q.bottomRightCorner(nf, nf) = H.block(4 * n, 4 * n, nf, nf);
   const auto Huu = H.block(3 * n, 3 * n, n, n);
-  c.Huu_dID.noalias() = Huu * c.dID;
-  Q.noalias() += c.dID.transpose() * c.Huu_dID;
+  if (isNonNegativeDiagonal(Huu)) {
+    // Torque costs and bounds give a diagonal L_uu: ID_zᵀ L_uu ID_z (21) as a symmetric rank-n update of
+    // the upper triangle, all the Riccati step reads (half the flops of the general product).
+    c.Huu_dID.noalias() = Huu.diagonal().cwiseSqrt().asDiagonal() * c.dID;
+    Q.selfadjointView<Eigen::Upper>().rankUpdate(c.Huu_dID.transpose());
+  } else {
+    c.Huu_dID.noalias() = Huu * c.dID;
+    Q.noalias() += c.dID.transpose() * c.Huu_dID;
+  }
   c.gu_tilde = data.g.segment(3 * n, n);
   if (has_inequalities) c.gu_tilde += data.ineq.barrier_gradient.segment(3 * n, n);
   c.gu_tilde.noalias() += Huu * data.id_residual;
@@ -176,8 +191,8 @@ void evaluateContactStage(const Problem& problem, int i, const Solution& s, Robo
                         dt * dt * c.equality.squaredNorm();
   data.dual_squared = data.Lq.squaredNorm() + data.Lv.squaredNorm() + data.La.squaredNorm() +
                       data.Lu.squaredNorm() + c.Lf.squaredNorm();
-  data.constraint_l1 = data.state_residual.lpNorm<1>() + dt * data.id_residual.lpNorm<1>() +
-                       dt * c.equality.lpNorm<1>();
+  data.constraint_l1 =
+      data.state_residual.lpNorm<1>() + dt * data.id_residual.lpNorm<1>() + dt * c.equality.lpNorm<1>();
 }
 
 void evaluateContactTerminal(const Problem& problem, const Solution& s, RobotData& robot_data,
@@ -251,16 +266,19 @@ void expandContactStage(const Problem& problem, int i, const Solution& s, StageK
   // λ⁺_i = -J2_inᵀ⁻¹ π_q,i on the base (π_q = λ elsewhere).
   if (problem.robot().hasFloatingBase())
     d.lambda[i].head<6>() = -(c.J2_incoming.transpose().inverse() * d.lambda[i].head<6>());
-  expandInequalities(problem.runningConstraints(i), StagePoint{d.dq[i], d.dv[i], d.da[i], d.du[i], d.df[i], problem.contacts().forceOffsets(i)},
-                     s.nu[i], data.ineq, d.ds[i], d.dnu[i]);
+  expandInequalities(
+      problem.runningConstraints(i),
+      StagePoint{d.dq[i], d.dv[i], d.da[i], d.du[i], d.df[i], problem.contacts().forceOffsets(i)}, s.nu[i],
+      data.ineq, d.ds[i], d.dnu[i]);
 }
 
 void expandContactTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Direction& d) {
   const int N = problem.numStages();
   if (problem.robot().hasFloatingBase())
     d.lambda[N].head<6>() = -(data.contact->J2_incoming.transpose().inverse() * d.lambda[N].head<6>());
-  expandInequalities(problem.terminalConstraints(), StagePoint{d.dq[N], d.dv[N], emptyVector(), emptyVector()},
-                     s.nu[N], data.ineq, d.ds[N], d.dnu[N]);
+  expandInequalities(problem.terminalConstraints(),
+                     StagePoint{d.dq[N], d.dv[N], emptyVector(), emptyVector()}, s.nu[N], data.ineq, d.ds[N],
+                     d.dnu[N]);
 }
 
 }  // namespace kido

@@ -40,7 +40,7 @@ struct ContactStageData {
   Matrix6 J2_incoming;                         ///< base block of ∂δ(q_{i-1}, q_i)/∂q_i (∂δ(q̄, q_0)/∂q_0)
   Vector Lf;                                   ///< stationarity with respect to f
   // Condensing workspace.
-  Matrix Huu_dID;    ///< L_uu ID_z, n x (3n + nf)
+  Matrix Huu_dID;    ///< L_uu^½ ID_z if L_uu is diagonal, else L_uu ID_z; n x (3n + nf)
   Vector gu_tilde;   ///< L_u (cost and barrier) + L_uu (ID - u)
   Vector du_scratch; ///< expansion scratch, n
 };
