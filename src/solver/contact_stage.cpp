@@ -83,11 +83,8 @@ void evaluateContactStage(const Problem& problem, int i, const Solution& s, Robo
                        data.H);
 
   // (4) and the base blocks of δ's Jacobians (identity elsewhere).
-  auto rq = data.state_residual.head(n);
-  auto rv = data.state_residual.tail(n);
-  robot.subtract(q, s.q[i + 1], rq);
-  rq += dt * v;
-  rv = v - s.v[i + 1] + dt * a;
+  stateEquationResidual(robot, s, i, dt, data);
+  const auto rq = data.state_residual.head(n), rv = data.state_residual.tail(n);
   const bool floating = robot.hasFloatingBase();
   if (floating) {
     robot.subtractJacobiansBase(q, s.q[i + 1], c.J1_base, c.J2_base);

@@ -227,13 +227,21 @@ void stationarityAndCondensing(int n, double dt, const Solution& s, int i, Stage
 }  // namespace
 
 double evaluateStageCosts(const std::vector<CostPtr>& terms, const Robot& robot, RobotData& robot_data,
-                     const StagePoint& x, double scale, int num_variables, StageKKTData& data) {
+                          const StagePoint& x, double scale, int num_variables, StageKKTData& data) {
   if (data.needs_kinematics) robot.computeKinematicsAndJacobians(robot_data, x.q);
   resetCostDerivatives(robot.nv(), num_variables, data);
   double cost = 0;
   for (std::size_t k = 0; k < terms.size(); ++k)
     cost += terms[k]->calcAndDiff(*data.costs[k], robot, robot_data, x, scale, data.g, data.H);
   return scale * cost;
+}
+
+void stateEquationResidual(const Robot& robot, const Solution& s, int i, double dt, StageKKTData& data) {
+  const int n = robot.nv();
+  auto rq = data.state_residual.head(n);
+  robot.subtract(s.q[i], s.q[i + 1], rq);
+  rq += dt * s.v[i];
+  data.state_residual.tail(n) = s.v[i] - s.v[i + 1] + dt * s.a[i];
 }
 
 void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& robot_data,
@@ -256,12 +264,8 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& 
   evaluateInequalities(problem.runningConstraints(i), robot, y, s.s[i], s.nu[i], barrier, dt, data.ineq,
                        data.H);
 
-  // (4): δ(q_i, q_{i+1}) + v_i Δτ and v_i - v_{i+1} + a_i Δτ.
-  auto rq = data.state_residual.head(n);
-  auto rv = data.state_residual.tail(n);
-  robot.subtract(q, s.q[i + 1], rq);
-  rq += dt * v;
-  rv = v - s.v[i + 1] + dt * a;
+  stateEquationResidual(robot, s, i, dt, data);
+  const auto rq = data.state_residual.head(n), rv = data.state_residual.tail(n);
 
   stationarityAndCondensing(n, dt, s, i, data, lq);
   lq.offsetSegment(0) = rq;

@@ -254,4 +254,36 @@ inline std::shared_ptr<kido::Problem> makeArmReachingProblem(const Vector& q0, c
 inline Vector exampleInitialConfiguration() { return Vector::LinSpaced(7, -0.8, 0.8); }
 inline Vector exampleInitialVelocity() { return Vector::LinSpaced(7, 5.0, -5.0); }
 
+/// Largest difference over the stages relative to the largest entry of the reference trajectory (stages
+/// without the variable, e.g. forces of a stage without contacts, are skipped; a size mismatch is +inf).
+inline double trajectoryError(const std::vector<Vector>& x, const std::vector<Vector>& ref) {
+  if (x.size() != ref.size()) return INFINITY;
+  double scale = 1e-300, err = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i].size() != ref[i].size()) return INFINITY;
+    if (x[i].size() == 0) continue;
+    scale = std::max(scale, ref[i].lpNorm<Eigen::Infinity>());
+    err = std::max(err, (x[i] - ref[i]).lpNorm<Eigen::Infinity>());
+  }
+  return err / std::max(1.0, scale);
+}
+
+/// Two Newton directions agree stage by stage: the primal steps and the multipliers every problem has and,
+/// with `contacts_and_slacks`, the force steps, the contact multipliers, slacks and inequality duals too.
+inline void expectDirectionsNear(const kido::Direction& d, const kido::Direction& ref, double tol,
+                                 bool contacts_and_slacks = false) {
+  EXPECT_LE(trajectoryError(d.dq, ref.dq), tol) << "dq";
+  EXPECT_LE(trajectoryError(d.dv, ref.dv), tol) << "dv";
+  EXPECT_LE(trajectoryError(d.da, ref.da), tol) << "da";
+  EXPECT_LE(trajectoryError(d.du, ref.du), tol) << "du";
+  EXPECT_LE(trajectoryError(d.beta, ref.beta), tol) << "beta";
+  EXPECT_LE(trajectoryError(d.lambda, ref.lambda), tol) << "lambda";
+  EXPECT_LE(trajectoryError(d.gamma, ref.gamma), tol) << "gamma";
+  if (!contacts_and_slacks) return;
+  EXPECT_LE(trajectoryError(d.df, ref.df), tol) << "df";
+  EXPECT_LE(trajectoryError(d.mu, ref.mu), tol) << "mu";
+  EXPECT_LE(trajectoryError(d.ds, ref.ds), tol) << "ds";
+  EXPECT_LE(trajectoryError(d.dnu, ref.dnu), tol) << "dnu";
+}
+
 }  // namespace kido_test

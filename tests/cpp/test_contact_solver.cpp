@@ -1,12 +1,12 @@
 // The contact path (floating base, contacts, stage equalities (5)): the Riccati direction against the dense
 // Newton system in every variable and multiplier, and converged solutions against pinocchio's dynamics.
 
+#include <Eigen/LU>
+#include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
-#include <pinocchio/algorithm/crba.hpp>
-#include <Eigen/LU>
 
 #include "kido/solver/contact_stage.hpp"
 #include "kido/solver/dense_newton.hpp"
@@ -19,32 +19,6 @@ using namespace kido_test;
 using kido::ContactType;
 using kido::Direction;
 using kido::Solver;
-
-double trajectoryError(const std::vector<Vector>& x, const std::vector<Vector>& ref) {
-  if (x.size() != ref.size()) return INFINITY;
-  double scale = 1e-300, err = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    if (x[i].size() != ref[i].size()) return INFINITY;
-    if (x[i].size() == 0) continue;
-    scale = std::max(scale, ref[i].lpNorm<Eigen::Infinity>());
-    err = std::max(err, (x[i] - ref[i]).lpNorm<Eigen::Infinity>());
-  }
-  return err / std::max(1.0, scale);
-}
-
-void expectDirectionsNear(const Direction& d, const Direction& ref, double tol) {
-  EXPECT_LE(trajectoryError(d.dq, ref.dq), tol) << "dq";
-  EXPECT_LE(trajectoryError(d.dv, ref.dv), tol) << "dv";
-  EXPECT_LE(trajectoryError(d.da, ref.da), tol) << "da";
-  EXPECT_LE(trajectoryError(d.du, ref.du), tol) << "du";
-  EXPECT_LE(trajectoryError(d.df, ref.df), tol) << "df";
-  EXPECT_LE(trajectoryError(d.beta, ref.beta), tol) << "beta";
-  EXPECT_LE(trajectoryError(d.lambda, ref.lambda), tol) << "lambda";
-  EXPECT_LE(trajectoryError(d.gamma, ref.gamma), tol) << "gamma";
-  EXPECT_LE(trajectoryError(d.mu, ref.mu), tol) << "mu";
-  EXPECT_LE(trajectoryError(d.ds, ref.ds), tol) << "ds";
-  EXPECT_LE(trajectoryError(d.dnu, ref.dnu), tol) << "dnu";
-}
 
 /// A random iterate near standing (configurations on the manifold, forces near the weight split).
 kido::Solution randomLeggedIterate(const Solver& solver, Rng& rng) {
@@ -78,12 +52,17 @@ struct LeggedCase {
 std::vector<LeggedCase> leggedCases() {
   std::vector<LeggedCase> out;
   LeggedSpec spec;
-  out.push_back({"anymal, 4 point contacts", anymalStanding(), anymalFootNames(), ContactType::Point3D, spec});
+  out.push_back(
+      {"anymal, 4 point contacts", anymalStanding(), anymalFootNames(), ContactType::Point3D, spec});
   spec.inactive_contact = 1;
-  out.push_back({"anymal, RF_FOOT inactive on stages 1..N/2", anymalStanding(), anymalFootNames(), ContactType::Point3D, spec});
+  out.push_back({"anymal, RF_FOOT inactive on stages 1..N/2", anymalStanding(), anymalFootNames(),
+                 ContactType::Point3D, spec});
   spec.inactive_contact = -1;
-  out.push_back({"talos legs, two 6D soles", talosLegs(), {"left_sole_link", "right_sole_link"},
-                 ContactType::Surface6D, spec});
+  out.push_back({"talos legs, two 6D soles",
+                 talosLegs(),
+                 {"left_sole_link", "right_sole_link"},
+                 ContactType::Surface6D,
+                 spec});
   spec.friction = spec.limits = spec.force_cost = false;
   out.push_back({"anymal, equalities only", anymalStanding(), anymalFootNames(), ContactType::Point3D, spec});
   return out;
@@ -106,7 +85,7 @@ TEST(ContactNewtonDirection, RiccatiMatchesDenseNewtonSystem) {
     ASSERT_TRUE(std::isfinite(kkt));
     ASSERT_GT(kkt, 1.0);
     ASSERT_TRUE(solver.computeDirection()) << solver.reason();
-    expectDirectionsNear(solver.direction(), kido::solveDenseNewtonSystem(solver), 1e-8);
+    expectDirectionsNear(solver.direction(), kido::solveDenseNewtonSystem(solver), 1e-8, true);
   }
 }
 
@@ -123,7 +102,8 @@ pinocchio::container::aligned_vector<pinocchio::Force> externalForces(const kido
     const auto& frame = model.frames[c.frame];
     pinocchio::Force f_local;
     if (c.type == ContactType::Point3D)  // world axes at the frame origin -> frame axes
-      f_local = pinocchio::Force(data.oMf[c.frame].rotation().transpose() * f.segment<3>(o), Eigen::Vector3d::Zero());
+      f_local = pinocchio::Force(data.oMf[c.frame].rotation().transpose() * f.segment<3>(o),
+                                 Eigen::Vector3d::Zero());
     else
       f_local = pinocchio::Force(f.segment<3>(o), f.segment<3>(o + 3));
     fext[frame.parentJoint] += frame.placement.act(f_local);
@@ -161,7 +141,8 @@ TEST(ContactSolver, ConvergedPostureIsConsistentWithPinocchio) {
       pinocchio::framesForwardKinematics(model, data, s.q[i]);
       const auto fext = externalForces(robot, data, *problem, i, s.f[i]);
       const Vector tau = pinocchio::rnea(model, data, s.q[i], s.v[i], s.a[i], fext);
-      EXPECT_LE((tau - s.u[i]).lpNorm<Eigen::Infinity>(), 1e-6 * std::max(1.0, s.u[i].lpNorm<Eigen::Infinity>()));
+      EXPECT_LE((tau - s.u[i]).lpNorm<Eigen::Infinity>(),
+                1e-6 * std::max(1.0, s.u[i].lpNorm<Eigen::Infinity>()));
       // Contact dynamics by hand, in each contact's force frame.
       const int nf = problem->contacts().numForces(i);
       Matrix Jc = Matrix::Zero(nf, robot.nv());
@@ -176,7 +157,8 @@ TEST(ContactSolver, ConvergedPostureIsConsistentWithPinocchio) {
         if (ct.type == ContactType::Point3D) {
           pinocchio::getFrameJacobian(model, data, ct.frame, pinocchio::LOCAL_WORLD_ALIGNED, J6);
           const auto vel = pinocchio::getFrameVelocity(model, data, ct.frame, pinocchio::LOCAL_WORLD_ALIGNED);
-          const auto acc = pinocchio::getFrameClassicalAcceleration(model, data, ct.frame, pinocchio::LOCAL_WORLD_ALIGNED);
+          const auto acc =
+              pinocchio::getFrameClassicalAcceleration(model, data, ct.frame, pinocchio::LOCAL_WORLD_ALIGNED);
           Jc.middleRows(o, 3) = J6.topRows(3);
           drift.segment<3>(o) = acc.linear() + gains.k_v * vel.linear() +
                                 gains.k_p * (data.oMf[ct.frame].translation() - ct.reference.translation());
@@ -185,12 +167,14 @@ TEST(ContactSolver, ConvergedPostureIsConsistentWithPinocchio) {
           const auto vel = pinocchio::getFrameVelocity(model, data, ct.frame, pinocchio::LOCAL);
           const auto acc = pinocchio::getFrameAcceleration(model, data, ct.frame, pinocchio::LOCAL);
           Jc.middleRows(o, 6) = J6;
-          drift.segment<6>(o) = acc.toVector() + gains.k_v * vel.toVector() +
-                                gains.k_p * pinocchio::log6(ct.reference.actInv(data.oMf[ct.frame])).toVector();
+          drift.segment<6>(o) =
+              acc.toVector() + gains.k_v * vel.toVector() +
+              gains.k_p * pinocchio::log6(ct.reference.actInv(data.oMf[ct.frame])).toVector();
         }
       }
       pinocchio::crba(model, data, s.q[i]);
-      data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
+      data.M.triangularView<Eigen::StrictlyLower>() =
+          data.M.transpose().triangularView<Eigen::StrictlyLower>();
       const Vector h = pinocchio::rnea(model, data, s.q[i], s.v[i], Vector::Zero(robot.nv()));
       const int n = robot.nv();
       Matrix K = Matrix::Zero(n + nf, n + nf);
@@ -200,8 +184,12 @@ TEST(ContactSolver, ConvergedPostureIsConsistentWithPinocchio) {
       Vector rhs(n + nf);
       rhs << s.u[i] - h, -drift;
       const Vector sol = K.partialPivLu().solve(rhs);
-      EXPECT_LE((sol.head(n) - s.a[i]).lpNorm<Eigen::Infinity>(), 1e-6 * std::max(1.0, s.a[i].lpNorm<Eigen::Infinity>())) << "a";
-      EXPECT_LE((sol.tail(nf) - s.f[i]).lpNorm<Eigen::Infinity>(), 1e-6 * std::max(1.0, s.f[i].lpNorm<Eigen::Infinity>())) << "f";
+      EXPECT_LE((sol.head(n) - s.a[i]).lpNorm<Eigen::Infinity>(),
+                1e-6 * std::max(1.0, s.a[i].lpNorm<Eigen::Infinity>()))
+          << "a";
+      EXPECT_LE((sol.tail(nf) - s.f[i]).lpNorm<Eigen::Infinity>(),
+                1e-6 * std::max(1.0, s.f[i].lpNorm<Eigen::Infinity>()))
+          << "f";
     }
     EXPECT_LE(r.max_violation, 1e-8) << "friction cones, limits";
   }
@@ -217,7 +205,8 @@ TEST(ContactProblem, BadInputIsRefused) {
   EXPECT_THROW(problem->setContactStatus(10, {true}), std::invalid_argument);
   EXPECT_THROW(problem->setFrictionCoefficient("LF_FOOT", 0.0), std::invalid_argument);
   EXPECT_THROW(problem->setFrictionCoefficient("LF_FOOT", NAN), std::invalid_argument);
-  EXPECT_THROW(problem->setCenterOfPressureLimits("LF_FOOT", 0.1, 0.1), std::invalid_argument);  // point contact
+  EXPECT_THROW(problem->setCenterOfPressureLimits("LF_FOOT", 0.1, 0.1),
+               std::invalid_argument);  // point contact
   EXPECT_THROW(problem->setBaumgarteTimeConstant(-1), std::invalid_argument);
   Vector q_bad = q;
   q_bad.segment<4>(3) *= 1.1;

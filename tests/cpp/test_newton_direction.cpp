@@ -17,28 +17,6 @@ using kido::Solver;
 // pivoting; at condition numbers of these small problems (≲1e6) they agree to ~1e-12 relative.
 constexpr double kDirectionTol = 1e-9;
 
-/// Largest relative difference over the stages, relative to the largest entry of the reference trajectory.
-double trajectoryError(const std::vector<Vector>& x, const std::vector<Vector>& ref) {
-  if (x.size() != ref.size()) return INFINITY;
-  double scale = 1e-300, err = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    if (x[i].size() != ref[i].size()) return INFINITY;
-    scale = std::max(scale, ref[i].lpNorm<Eigen::Infinity>());
-    err = std::max(err, (x[i] - ref[i]).lpNorm<Eigen::Infinity>());
-  }
-  return err / std::max(1.0, scale);
-}
-
-void expectDirectionsNear(const Direction& d, const Direction& ref, double tol) {
-  EXPECT_LE(trajectoryError(d.dq, ref.dq), tol) << "dq";
-  EXPECT_LE(trajectoryError(d.dv, ref.dv), tol) << "dv";
-  EXPECT_LE(trajectoryError(d.da, ref.da), tol) << "da";
-  EXPECT_LE(trajectoryError(d.du, ref.du), tol) << "du";
-  EXPECT_LE(trajectoryError(d.beta, ref.beta), tol) << "beta";
-  EXPECT_LE(trajectoryError(d.lambda, ref.lambda), tol) << "lambda";
-  EXPECT_LE(trajectoryError(d.gamma, ref.gamma), tol) << "gamma";
-}
-
 void expectDirectionsIdentical(const Direction& d, const Direction& ref) {
   EXPECT_EQ(trajectoryError(d.dq, ref.dq), 0.0) << "dq";
   EXPECT_EQ(trajectoryError(d.dv, ref.dv), 0.0) << "dv";

@@ -55,6 +55,10 @@ struct StageKKTData {
 double evaluateStageCosts(const std::vector<CostPtr>& terms, const Robot& robot, RobotData& robot_data,
                           const StagePoint& x, double scale, int num_variables, StageKKTData& data);
 
+/// The state equation's residual (4) of stage i < N into data.state_residual: δ(q_i, q_{i+1}) + v_i Δτ and
+/// v_i - v_{i+1} + a_i Δτ.
+void stateEquationResidual(const Robot& robot, const Solution& s, int i, double dt, StageKKTData& data);
+
 /// Stage i < N: ID and its derivatives, cost value/gradient/Hessian, KKT residuals (2), (4), (9)–(11),
 /// and the condensed Hessian (21) and gradient (22) written into the LQ stage together with b_i of (18).
 /// With exact_hessian, the Lagrangian Hessian also gets the inverse-dynamics term β_i^T ∇²ID Δτ that the
