@@ -15,7 +15,7 @@ const char* const kUsage = R"(usage: bench [--robustness | --constrained] [--qui
                 --seed 20210530 --repeats 30 --min-repeats 3 --budget 8 (seconds per cell: repeats = as many as
                 fit, within [min-repeats, repeats]) --max-iterations 100 --v-scale 10 (v0 in [-V, V])
                 --robots-dir DIR --iiwa-urdf PATH; --quick: 1 state, 1 repeat, no warm-up, cells at N = 50
-                --profile kido|kido-noLS|FDDP|DDP|Intro-invdyn|phases [--profile-N 50] [--profile-solves 200]: one
+                --profile kido|kido-noLS|fddp|ddp|intro|phases [--profile-N 50] [--profile-solves 200]: one
                 solver's solves on the first robot for perf/callgrind, or kido's phases per --threads count
  --robustness   the Fig. 2 trials: --trials 200 (quick: 5) --seed K --max-iterations 300 --urdf PATH
                 --robots-dir DIR

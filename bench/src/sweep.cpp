@@ -1,6 +1,7 @@
 // The Fig. 1 speed sweep (issue 3): kido (with and without line search) against crocoddyl 3.2.1's FDDP, DDP
 // and Intro (its inverse-dynamics formulation) on fixed-base robots of 7, 14 and 32 DOF, N = 50/100, 1/2
 // threads, each cell with its dynamics floor; correctness checks per robot and over the cells; --profile.
+#include <cctype>
 #include <cstdio>
 
 #include "arm.hpp"
@@ -118,13 +119,19 @@ void checkCell(const Cell& c, Checks& checks) {
     }
 }
 
+/// A solver's name for --profile, any case: kido, kido-nols, fddp, ddp, intro (Intro-invdyn).
+std::string profileKey(std::string name) {
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return name.rfind("intro", 0) == 0 ? "intro" : name;
+}
+
 /// --profile SOLVER: only that solver's solves (1 thread) on the first robot, for perf/callgrind. --profile
 /// phases: kido's evaluate() (Algorithm 1, lines 1-3: the stage-parallel part) and computeDirection() (lines
 /// 4-9: the serial Riccati recursion, the expansion), timed apart at the first iterate, per thread count.
 void profile(const Arm& arm, const Sweep& s, const std::string& which, int N, int solves) {
   const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
   for (auto& runner : bench::solvers(arm, N, 1, s.max_iterations)) {
-    if (runner->name != which) continue;
+    if (profileKey(runner->name) != profileKey(which)) continue;
     long iterations = 0;
     const auto start = Clock::now();
     for (int i = 0; i < solves; ++i) iterations += runner->solve(states[i % states.size()]).iterations;
@@ -132,8 +139,7 @@ void profile(const Arm& arm, const Sweep& s, const std::string& which, int N, in
                              which.c_str(), arm.name.c_str(), N, solves, iterations,
                              msSince(start) / std::max(1L, iterations));
   }
-  if (which != "phases")
-    throw std::invalid_argument("--profile takes kido|kido-noLS|FDDP|DDP|Intro-invdyn|phases");
+  if (which != "phases") throw std::invalid_argument("--profile takes kido|kido-noLS|fddp|ddp|intro|phases");
   auto problem = armProblem(arm, N);
   problem->setInitialState(states.front().q0, states.front().v0);
   for (int threads : s.threads) {
