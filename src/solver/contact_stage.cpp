@@ -16,14 +16,6 @@ ContactSet activeContacts(const Problem& problem, int stage) {
   return ContactSet(problem.robot(), contacts);
 }
 
-template <class M>
-bool isNonNegativeDiagonal(const M& A) {
-  for (Eigen::Index j = 0; j < A.cols(); ++j)
-    for (Eigen::Index i = 0; i < A.rows(); ++i)
-      if (i == j ? !(A(i, i) >= 0) : A(i, j) != 0) return false;
-  return true;
-}
-
 /// Base block (6 x 6, the free-flyer) of A_qq = -J2⁻¹ J1 and A_qv = -Δτ J2⁻¹, and b_q = -J2⁻¹ r_q.
 void stateEquationBase(const ContactStageData& c, double dt, ConstrainedLQStage& lq) {
   const Matrix6 J2_inv = c.J2_base.inverse();  // 6 x 6, fixed size: no heap
@@ -137,7 +129,7 @@ void evaluateContactStage(const Problem& problem, int i, const Solution& s, Robo
   Q.bottomLeftCorner(nf, 3 * n) = H.block(4 * n, 0, nf, 3 * n);
   Q.bottomRightCorner(nf, nf) = H.block(4 * n, 4 * n, nf, nf);
   const auto Huu = H.block(3 * n, 3 * n, n, n);
-  if (isNonNegativeDiagonal(Huu)) {
+  if (isNonNegativeDiagonal(Huu, n)) {
     // Torque costs and bounds give a diagonal L_uu: ID_zᵀ L_uu ID_z (21) as a symmetric rank-n update of
     // the upper triangle, all the Riccati step reads (half the flops of the general product).
     c.Huu_dID.noalias() = Huu.diagonal().cwiseSqrt().asDiagonal() * c.dID;

@@ -199,8 +199,9 @@ void Solver::initializeSlacks() {
   const Vector empty;
   for (int i = 0; i <= N; ++i) {
     const Solution& x = solution_;
-    const StagePoint y = i < N ? StagePoint{x.q[i], x.v[i], x.a[i], x.u[i], x.f[i], problem_->contacts().forceOffsets(i)}
-                               : StagePoint{x.q[i], x.v[i], empty, empty};
+    const StagePoint y =
+        i < N ? StagePoint{x.q[i], x.v[i], x.a[i], x.u[i], x.f[i], problem_->contacts().forceOffsets(i)}
+              : StagePoint{x.q[i], x.v[i], empty, empty};
     const auto& constraints = i < N ? problem_->runningConstraints(i) : problem_->terminalConstraints();
     kido::initializeSlacks(constraints, problem_->robot(), y, options_.barrier_init, stages_[i]->ineq,
                            solution_.s[i], solution_.nu[i]);
@@ -225,11 +226,14 @@ void Solver::setBarrier(double barrier) {
 void Solver::setInitialGuess(const Solution& guess) {
   checkSolution(guess, problem_->robot(), problem_->numStages());
   for (int i = 0; i < problem_->numStages(); ++i) {
-    const auto bad = [&](const Vector& x, int size) { return x.size() != 0 && (x.size() != size || !x.allFinite()); };
+    const auto bad = [&](const Vector& x, int size) {
+      return x.size() != 0 && (x.size() != size || !x.allFinite());
+    };
     if (bad(guess.f[i], problem_->contacts().numForces(i)) || bad(guess.mu[i], problem_->numEqualities(i))) {
       std::ostringstream msg;
-      msg << "initial guess: f[" << i << "] / mu[" << i << "] must have sizes " << problem_->contacts().numForces(i)
-          << " / " << problem_->numEqualities(i) << " (the stage's active contacts) and finite entries";
+      msg << "initial guess: f[" << i << "] / mu[" << i << "] must have sizes "
+          << problem_->contacts().numForces(i) << " / " << problem_->numEqualities(i)
+          << " (the stage's active contacts) and finite entries";
       throw std::invalid_argument(msg.str());
     }
   }
@@ -248,7 +252,8 @@ void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
       if (i < N)
         evaluateContactStage(*problem_, i, s, robot_data, *stages_[i], contact_riccati_->stage(i), barrier_);
       else
-        evaluateContactTerminal(*problem_, s, robot_data, *stages_[N], contact_riccati_->terminal(), barrier_);
+        evaluateContactTerminal(*problem_, s, robot_data, *stages_[N], contact_riccati_->terminal(),
+                                barrier_);
     } else if (i < N) {
       evaluateStage(*problem_, i, s, robot_data, *stages_[i], riccati_.stage(i), exact_hessian, barrier_);
     } else {
@@ -417,7 +422,8 @@ double Solver::meritDirectionalDerivative(double rho) const {
     const Vector& g = stages_[i]->g;
     slope += g.segment(0, n).dot(direction_.dq[i]) + g.segment(n, n).dot(direction_.dv[i]);
     if (i < N) slope += g.segment(2 * n, n).dot(direction_.da[i]) + g.segment(3 * n, n).dot(direction_.du[i]);
-    if (i < N && direction_.df[i].size() > 0) slope += g.segment(4 * n, direction_.df[i].size()).dot(direction_.df[i]);
+    if (i < N && direction_.df[i].size() > 0)
+      slope += g.segment(4 * n, direction_.df[i].size()).dot(direction_.df[i]);
     if (stages_[i]->ineq.m > 0) {  // the barrier -ε scale Σ log s
       const double scale = i < N ? problem_->timeStep() : 1.0;
       slope -= barrier_ * scale * direction_.ds[i].cwiseQuotient(solution_.s[i]).sum();

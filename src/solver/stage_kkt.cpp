@@ -62,16 +62,6 @@ void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
     for (int k = 0; k < num_variables; ++k) data.H.block(k * n, k * n, n, n).setZero();
 }
 
-/// true if the n x n block is diagonal with entries >= 0 (every torque cost so far: then its square root
-/// exists and the condensed Hessian is a Gram matrix).
-template <typename M>
-bool isNonNegativeDiagonal(const M& A, int n) {
-  for (int c = 0; c < n; ++c)
-    for (int r = 0; r < n; ++r)
-      if (r == c ? !(A(r, c) >= 0) : A(r, c) != 0) return false;
-  return true;
-}
-
 /// (9)–(11) and the condensing (21)–(22) of stage i, on fixed-size views when nv allows. The condensed
 /// Hessian and gradient go to the LQ stage's padded layout (block stride np, see riccati.hpp).
 template <int NV>

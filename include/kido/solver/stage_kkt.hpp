@@ -50,6 +50,16 @@ struct StageKKTData {
   std::unique_ptr<ContactStageData> contact;  ///< the contact path's extra data (null on the fixed-base path)
 };
 
+/// true if the n x n block is diagonal with entries >= 0 (every torque cost so far: then its square root
+/// exists and the condensed Hessian is a Gram matrix).
+template <typename M>
+bool isNonNegativeDiagonal(const M& A, int n) {
+  for (int c = 0; c < n; ++c)
+    for (int r = 0; r < n; ++r)
+      if (r == c ? !(A(r, c) >= 0) : A(r, c) != 0) return false;
+  return true;
+}
+
 /// Sum of the stage's cost terms at x times scale, with their gradient and Gauss-Newton Hessian written to
 /// data.g and data.H (cleared first; num_variables: 4 on running stages, 2 on the terminal one).
 double evaluateStageCosts(const std::vector<CostPtr>& terms, const Robot& robot, RobotData& robot_data,
