@@ -36,6 +36,17 @@ def it_ms(cell, name):
     return cell["floor_ms"] if name == "floor" else solver(cell, name)["iter_ms"]["median"]
 
 
+def iters(s):  # min–max over the states
+    return f"{min(col(s, 'iterations'))}–{max(col(s, 'iterations'))}"
+
+
+def ratio(x):
+    return f"**{x:.2f}×**"
+
+
+IQR = "{median:.3f} [{q1:.3f}–{q3:.3f}]"
+
+
 def table(header, rows):
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     return "\n".join(lines + ["| " + " | ".join(str(x) for x in row) + " |" for row in rows])
@@ -58,11 +69,10 @@ def sweep_bars(data, threads, out):
             found = [cells.get((robot, N, threads)) for robot, _ in robots]
             med = [it_ms(c, name) if c else np.nan for c in found]
             spread = [solver(c, name)["iter_ms"] if c and name != "floor" else None for c in found]
-            lo = [m - s["q1"] if s else 0 for m, s in zip(med, spread)]
-            hi = [s["q3"] - m if s else 0 for m, s in zip(med, spread)]
+            iqr = [(m - s["q1"], s["q3"] - m) if s else (0, 0) for m, s in zip(med, spread)]
             label = "floor N(RNEA+dRNEA)" if name == "floor" else name
             offset = (k - (len(COLOURS) - 1) / 2) * width
-            ax.bar(x + offset, med, width, yerr=[lo, hi], label=label, color=colour, capsize=2)
+            ax.bar(x + offset, med, width, yerr=np.transpose(iqr), label=label, color=colour, capsize=2)
         ax.set_xticks(x, [f"{r}\n{nv} DOF" for r, nv in robots])
         ax.set(yscale="log", ylabel="ms per iteration (log scale)", title=f"N = {N}, {threads} thread(s)")
         ax.grid(axis="y", alpha=0.3)
@@ -73,46 +83,34 @@ def sweep_bars(data, threads, out):
     save(fig, out)
 
 
-def sweep_table(data):
+def sweep_table(data):  # and the goals
     header = "robot|nv|N|thr|reps|kido iter ms, median [IQR] (min–max)|kido-noLS|FDDP|DDP|Intro|floor|"
     header += "kido/FDDP|kido/floor|kido iters|kido solve ms|FDDP iters|FDDP solve ms|load"
     rows = []
     for c in data["cells"]:
         k, f = solver(c, "kido"), solver(c, "FDDP")
-        spread = "{median:.3f} [{q1:.3f}–{q3:.3f}] ({min:.3f}–{max:.3f})".format(**k["iter_ms"])
+        spread = (IQR + " ({min:.3f}–{max:.3f})").format(**k["iter_ms"])
         others = [f"{it_ms(c, s):.3f}" for s in ("kido-noLS", "FDDP", "DDP", "Intro-invdyn", "floor")]
-        ratios = [f"**{it_ms(c, 'kido') / it_ms(c, s):.2f}×**" for s in ("FDDP", "floor")]
-        its = [
-            (f"{min(col(s, 'iterations'))}–{max(col(s, 'iterations'))}", f"{s['solve_ms']['median']:.1f}")
-            for s in (k, f)
-        ]
-        solves = [*its[0], *its[1]]
+        ratios = [ratio(it_ms(c, "kido") / it_ms(c, s)) for s in ("FDDP", "floor")]
+        solves = [x for s in (k, f) for x in (iters(s), f"{s['solve_ms']['median']:.1f}")]
         head = [c["case"], c["nv"], c["N"], c["threads"], c["repeats"], spread]
         rows.append(head + others + ratios + solves + [c["load_average_start"].split()[0]])
-    return table(header.split("|"), rows)
+    return table(header.split("|"), rows) + "\n\n" + sweep_goals(data)
 
 
 def sweep_goals(data):
     """The speed goals of issue 3 on the medians of the time per iteration (reported, never asserted)."""
     one = {(c["case"], c["N"]): c for c in data["cells"] if c["threads"] == 1}
-    goals = [  # (goal, bound, cell predicate, kido's time divided by this solver's, "1thread": kido's own)
-        ("kido <= 0.35x FDDP per iteration, 1 thread", 0.35, lambda c: c["threads"] == 1, "FDDP"),
-        (
-            "kido <= 1.5x the floor, 7 DOF, N = 50, 1 thread",
-            1.5,
-            lambda c: c["nv"] == 7 and c["N"] == 50,
-            "floor",
-        ),
-        ("kido on 2 threads faster than on 1, N = 100", 1, lambda c: c["N"] == 100, "1thread"),
+    seven = [c for c in one.values() if c["nv"] == 7 and c["N"] == 50]
+    two = [c for c in data["cells"] if c["threads"] == 2 and c["N"] == 100 and (c["case"], 100) in one]
+    goals = [  # (goal, bound, its cells, what kido's time in a cell is divided by)
+        ("kido <= 0.35x FDDP per iteration, 1 thread", 0.35, one.values(), lambda c: it_ms(c, "FDDP")),
+        ("kido <= 1.5x the floor, 7 DOF, N = 50, 1 thread", 1.5, seven, lambda c: it_ms(c, "floor")),
+        ("kido on 2 threads faster than on 1, N = 100", 1, two, lambda c: it_ms(one[c["case"], 100], "kido")),
     ]
     lines = []
-    for goal, bound, wanted, other in goals:
-        cells = [c for c in data["cells"] if wanted(c) and (c["threads"] == 2) == (other == "1thread")]
-        cells = [c for c in cells if other != "1thread" or (c["case"], c["N"]) in one]
-        ref = [
-            it_ms(one[(c["case"], c["N"])], "kido") if other == "1thread" else it_ms(c, other) for c in cells
-        ]
-        values = [it_ms(c, "kido") / r for c, r in zip(cells, ref)]
+    for goal, bound, cells, reference in goals:
+        values = [it_ms(c, "kido") / reference(c) for c in cells]
         text = ", ".join(f"{c['case']} N={c['N']} {v:.2f}" for c, v in zip(cells, values))
         lines.append(f"{'MET' if all(v <= bound for v in values) else 'NOT'} {goal}: {text}")
     return "\n".join(lines)
@@ -123,12 +121,10 @@ def robustness_plot(data, out):
     fig, axes = plt.subplots(1, len(solvers), figsize=(4.2 * len(solvers), 4.2), squeeze=False)
     for ax, s in zip(axes[0], solvers):
         outcomes = col(s, "outcome")
-        for t in sorted(
-            range(len(outcomes)), key=lambda t: list(OUTCOMES).index(outcomes[t])
-        ):  # failures on top
-            measures = takewhile(
-                lambda v: v is not None, s["solves"][t]["history"]["measure"]
-            )  # null: non-finite
+        rank = [list(OUTCOMES).index(o) for o in outcomes]
+        for t in sorted(range(len(outcomes)), key=rank.__getitem__):  # failures on top
+            history = s["solves"][t]["history"]["measure"]
+            measures = takewhile(lambda v: v is not None, history)  # null: non-finite
             ys, colour = [math.log10(max(abs(v), 1e-16)) for v in measures], OUTCOMES[outcomes[t]]
             failed = outcomes[t] != "converged"
             ax.plot(range(len(ys)), ys, color=colour, linewidth=0.7, alpha=0.8 if failed else 0.35)
@@ -165,17 +161,16 @@ def constrained_table(data):
 
 
 def legged_table(data):
-    header = "N|thr|reps|kido iter ms, median [IQR]|FDDP|Intro|floor|kido/FDDP|kido/Intro|kido iters|FDDP iters|"
-    header += "Intro iters|kido solve ms|FDDP solve ms|Intro solve ms"
+    header = "N|thr|reps|kido iter ms, median [IQR]|FDDP|Intro|floor|kido/FDDP|kido/Intro|"
+    header += "kido iters|FDDP iters|Intro iters|kido solve ms|FDDP solve ms|Intro solve ms"
     rows = []
     for c in data["cells"]:
         k, f, i = c["solvers"]
-        spread = "{median:.3f} [{q1:.3f}–{q3:.3f}]".format(**k["iter_ms"])
         times = [f"{s['iter_ms']['median']:.3f}" for s in (f, i)] + [f"{c['floor_ms']:.3f}"]
-        ratios = [f"**{k['iter_ms']['median'] / s['iter_ms']['median']:.2f}×**" for s in (f, i)]
-        its = [f"{min(col(s, 'iterations'))}–{max(col(s, 'iterations'))}" for s in (k, f, i)]
-        solves = [f"{s['solve_ms']['median']:.1f}" for s in (k, f, i)]
-        rows.append([c["N"], c["threads"], c["repeats"], spread, *times, *ratios, *its, *solves])
+        ratios = [ratio(k["iter_ms"]["median"] / s["iter_ms"]["median"]) for s in (f, i)]
+        solves = [iters(s) for s in (k, f, i)] + [f"{s['solve_ms']['median']:.1f}" for s in (k, f, i)]
+        head = [c["N"], c["threads"], c["repeats"], IQR.format(**k["iter_ms"])]
+        rows.append(head + times + ratios + solves)
     return table(header.split("|"), rows)
 
 
@@ -194,10 +189,9 @@ def main():
             sweep_bars(data, threads, f"{prefix}_threads{threads}.png")
     if kind == "robustness":
         robustness_plot(data, f"{prefix}.png")
-    if args.table and kind == "legged":
-        print(legged_table(data))
-    if args.table and kind in ("sweep", "constrained"):
-        print(sweep_table(data) + "\n\n" + sweep_goals(data) if kind == "sweep" else constrained_table(data))
+    tables = {"sweep": sweep_table, "constrained": constrained_table, "legged": legged_table}
+    if args.table and kind in tables:
+        print(tables[kind](data))
 
 
 if __name__ == "__main__":

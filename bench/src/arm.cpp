@@ -18,15 +18,13 @@ struct RobotSpec {
   std::vector<std::string> locked;
   int nv;
 };
-const std::string kFingers[] = {"l_gripper_l_finger_joint", "l_gripper_r_finger_joint",
-                                "r_gripper_l_finger_joint", "r_gripper_r_finger_joint"};
+const std::vector<std::string> kBaxterLocked = {"head_pan", "l_gripper_l_finger_joint",
+                                                "l_gripper_r_finger_joint", "r_gripper_l_finger_joint",
+                                                "r_gripper_r_finger_joint"};
 const RobotSpec kRobots[] = {  // Talos: 2x6 legs, 2 torso, 2x7 arms, 2 grippers, 2 head joints
     {"panda", "panda_description/urdf/panda.urdf", {"panda_finger_joint1", "panda_finger_joint2"}, 7},
     {"iiwa", "", {}, 7},
-    {"baxter",
-     "baxter_description/urdf/baxter.urdf",
-     {"head_pan", kFingers[0], kFingers[1], kFingers[2], kFingers[3]},
-     14},
+    {"baxter", "baxter_description/urdf/baxter.urdf", kBaxterLocked, 14},
     {"talos", "talos_data/robots/talos_reduced.urdf", {}, 32}};
 
 }  // namespace

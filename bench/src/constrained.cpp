@@ -10,7 +10,12 @@ namespace bench {
 
 namespace {
 
-enum Limited { None, Torque, All };  ///< which limits a row's problem carries
+enum Limited {
+  None,
+  Torque,
+  All,
+  Box
+};  ///< which limits a row's problem carries; Box: crocoddyl's torque box
 struct Limits {
   VectorXd torque, velocity, peak_torque, peak_velocity, gravity_peak;
 };
@@ -72,42 +77,34 @@ double outside(const std::vector<VectorXd>& ys, std::size_t count, const VectorX
 }  // namespace
 
 int runConstrained(Options& o) {
-  const bool quick = o.flag("quick");
-  const int states_count = o.integer("states", quick ? 2 : 5);
-  const int repeats = o.integer("repeats", quick ? 2 : 20);
-  const int max_iterations = o.integer("max-iterations", 300);
-  const unsigned seed = o.integer("seed", 20210530);
-  const std::string json = o.json("constrained", quick);
-  const Arm arm = makeArm("panda", o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR));
+  Experiment e(o, "constrained", 300);
+  const int states_count = o.count("states", e.quick ? 2 : 5), repeats = o.count("repeats", e.quick ? 2 : 20);
+  const Arm arm = makeArm("panda", e.robots_dir);
   o.finish();
   if (!arm.robot) throw std::invalid_argument(arm.missing);
-  if (states_count < 1 || repeats < 1 || max_iterations < 1)
-    throw std::invalid_argument("--states, --repeats and --max-iterations must be >= 1");
-  const std::string load_start = loadAverage();
   printMachine(
       strf("kido constrained arm (issue 4): panda (7 DOF), costs (28)/(29), T = 1 s, N = 50; %s mode, %d "
            "states (seed %u), %d repeats, max %d iterations, 1 thread",
-           quick ? "quick" : "full", states_count, seed, repeats, max_iterations));
-  const Limits l = calibrate(arm, seed);
-  const std::vector<State> states = drawStates(*arm.robot, states_count, seed, kVScale, kMargin);
+           e.mode(), states_count, e.seed, repeats, e.max_iterations));
+  const Limits l = calibrate(arm, e.seed);
+  const std::vector<State> states = drawStates(*arm.robot, states_count, e.seed, kVScale, kMargin);
   for (const State& s : states)
     if ((s.v0.cwiseAbs().array() >= l.velocity.array()).any())
       throw std::runtime_error("an initial velocity is not strictly inside the velocity limits");
 
   // --- the rows -----------------------------------------------------------------------------------------
-  std::vector<std::unique_ptr<Runner>> rows;
-  std::vector<Limited> limited;  // kido rows: their limits; crocoddyl's rows: Torque
-  std::vector<bool> is_kido;
+  Runners rows;
+  std::vector<Limited> limited;  // per row
   auto kido = [&](const char* name, Limited which) {
     kido::SolverOptions options;
-    options.kkt_tolerance = 1e-8, options.max_iterations = max_iterations, options.threads = 1;
+    options.kkt_tolerance = 1e-8, options.max_iterations = e.max_iterations, options.threads = 1;
     rows.push_back(std::make_unique<KidoRunner>(name, problem(arm, l, which), options));
-    limited.push_back(which), is_kido.push_back(true);
+    limited.push_back(which);
   };
   auto box = [&](const char* name, double th_stop) {
-    CrocSpec spec{&arm, 50, 1, max_iterations, false, l.torque, th_stop};
+    CrocSpec spec{&arm, 50, 1, e.max_iterations, false, l.torque, th_stop};
     rows.push_back(makeCroc(name, CrocMethod::BoxFDDP, spec));
-    limited.push_back(Torque), is_kido.push_back(false);
+    limited.push_back(Box);
   };
   kido("kido, torque, velocity and position limits", All);
   kido("kido, torque limits", Torque);
@@ -116,53 +113,49 @@ int runConstrained(Options& o) {
   kido("kido, no limits (reference)", None);
 
   // --- every solve: its trajectory against every limit (torque and velocity at i < N, position at i <= N) --
-  Checks c;
+  Checks& c = e.checks;
   double excess = INFINITY;  // by how much the unconstrained optimum exceeds the torque limits (min)
   auto after = [&](std::size_t k, std::size_t i, Solve& s) {
     const kido::Solution t = rows[k]->trajectory();
     const std::size_t N = t.u.size();
-    const double torque = outside(t.u, N, -l.torque, l.torque),
-                 velocity = outside(t.v, N, -l.velocity, l.velocity);
-    const double position =
+    const double torque = s.extra["violation_torque"] = outside(t.u, N, -l.torque, l.torque);
+    const double velocity = s.extra["violation_velocity"] = outside(t.v, N, -l.velocity, l.velocity);
+    const double position = s.extra["violation_position"] =
         outside(t.q, N + 1, arm.robot->lowerPositionLimit(), arm.robot->upperPositionLimit());
-    s.extra["violation_torque"] = torque, s.extra["violation_velocity"] = velocity;
-    s.extra["violation_position"] = position;
     const double reported = s.extra.count("reported_violation") ? s.extra["reported_violation"] : NAN;
-    if (!is_kido[k])
-      return c.add("crocoddyl BoxFDDP: violation of its own torque box", 1e-12, reported, reported <= 1e-12);
+    if (limited[k] == Box)
+      return c.atMost("crocoddyl BoxFDDP: violation of its own torque box", 1e-12, reported);
     const Replay r = replay(arm.robot->model(), t, s.stop);
     s.extra["one_step_defect"] = r.one_step, s.extra["one_step_ratio"] = r.ratio;
     if (s.converged) {
-      c.add("kido rows: aba explicit-Euler one-step defect / its bound from the KKT error", 1, r.ratio,
-            r.ratio <= 1);
-      c.add("kido rows: aba explicit-Euler one-step defect, |.|_inf over stages", kOneStepTolerance,
-            r.one_step, r.one_step <= kOneStepTolerance);
+      c.atMost("kido rows: aba explicit-Euler one-step defect / its bound from the KKT error", 1, r.ratio);
+      c.atMost("kido rows: aba explicit-Euler one-step defect, |.|_inf over stages", kOneStepTolerance,
+               r.one_step);
     }
     if (limited[k] == None && i < 5) excess = std::min(excess, torque);
     if (limited[k] == None) return;
     const double own = limited[k] == All ? std::max({torque, velocity, position}) : torque;
-    c.add("constrained kido rows: converged from every state (1 = a failure)", 0, !s.converged, s.converged);
-    c.add("constrained kido rows: final KKT error", 1e-8, s.stop, s.stop <= 1e-8);
-    c.add("constrained kido rows: violation of their own bounds, every stage", 1e-8, own, own <= 1e-8);
-    c.add("constrained kido rows: |SolverResult::max_violation - measured here|", 1e-8,
-          std::abs(reported - own), std::abs(reported - own) <= 1e-8);
+    c.require("constrained kido rows: converged from every state (1 = a failure)", s.converged);
+    c.atMost("constrained kido rows: final KKT error", 1e-8, s.stop);
+    c.atMost("constrained kido rows: violation of their own bounds, every stage", 1e-8, own);
+    c.atMost("constrained kido rows: |SolverResult::max_violation - measured here|", 1e-8,
+             std::abs(reported - own));
   };
-  Timing timing;  // one untimed warm-up solve per row, then `repeats` rounds of every (state, row)
-  timing.min_repeats = timing.max_repeats = repeats;
-  const std::vector<Cell> cells = {runCell({"panda", 7, 50, 1, states}, rows, timing, nullptr, after)};
-  for (const Series& row : cells.front().series)
-    c.add("every row: same iterations, cost and status in every repeat (1 = not)", 0, !row.deterministic,
-          row.deterministic, row.deterministic ? "" : row.name);
+  // One untimed warm-up solve per row, then `repeats` rounds of every (state, row).
+  e.timing.min_repeats = e.timing.max_repeats = repeats;
+  e.cells = {runCell({"panda", 7, 50, 1, states}, rows, e.timing, nullptr, after)};
+  for (const Series& row : e.cells.front().series)
+    c.require("every row: same iterations, cost and status in every repeat (1 = not)", row.deterministic,
+              row.deterministic ? "" : row.name);
   c.add(
       "unconstrained kido: by how much it exceeds the torque limits, min over the calibration states (> tol)",
       1e-2, excess, excess > 1e-2);
   const J limits =
       J::object("torque", l.torque, "velocity", l.velocity, "unconstrained_peak_torque", l.peak_torque,
                 "gravity_peak", l.gravity_peak, "unconstrained_peak_velocity", l.peak_velocity);
-  const J fields =
-      J::object("benchmark", "constrained_issue4", "mode", quick ? "quick" : "full", "problem", arm.json(),
-                "seed", seed, "limits", limits, "repeats", repeats, "max_iterations", max_iterations);
-  return finishRun(json, fields, cells, c, load_start);
+  return e.finish(J::object("benchmark", "constrained_issue4", "mode", e.mode(), "problem", arm.json(),
+                            "seed", e.seed, "limits", limits, "repeats", repeats, "max_iterations",
+                            e.max_iterations));
 }
 
 }  // namespace bench

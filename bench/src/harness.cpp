@@ -82,8 +82,7 @@ void classify(Solve& s) {
 
 }  // namespace
 
-Cell runCell(Cell cell, const std::vector<std::unique_ptr<Runner>>& runners, const Timing& t, Floor* floor,
-             const AfterSolve& after) {
+Cell runCell(Cell cell, const Runners& runners, const Timing& t, Floor* floor, const AfterSolve& after) {
   for (const auto& r : runners) cell.series.push_back({r->name, r->tolerance, {}, {}, true});
   cell.load_start = loadAverage();
   auto round = [&](int repeat) {
@@ -149,16 +148,17 @@ bool Checks::report() const {
   return std::all_of(list.begin(), list.end(), [](const Check& c) { return c.ok; });
 }
 
-bool Options::flag(const std::string& name) {
+std::size_t Options::find(const std::string& name) {
   const std::size_t i = std::find(args_.begin(), args_.end(), "--" + name) - args_.begin();
   if (i < args_.size()) used_[i] = true;
-  return i < args_.size();
+  return i;
 }
+bool Options::flag(const std::string& name) { return find(name) < args_.size(); }
 std::string Options::text(const std::string& name, const std::string& fallback) {
-  const std::size_t i = std::find(args_.begin(), args_.end(), "--" + name) - args_.begin();
+  const std::size_t i = find(name);
   if (i >= args_.size()) return fallback;
   if (i + 1 == args_.size()) throw std::invalid_argument("--" + name + " needs a value");
-  used_[i] = used_[i + 1] = true;
+  used_[i + 1] = true;
   return args_[i + 1];
 }
 double Options::number(const std::string& name, double fallback) {
@@ -171,13 +171,47 @@ std::vector<std::string> Options::list(const std::string& name, const std::strin
   for (std::string item; std::getline(in, item, ',');) out.push_back(item);
   return out;
 }
-std::string Options::json(const std::string& experiment, bool quick) {
-  return text("json",
-              std::string(KIDO_BENCH_OUT_DIR) + "/bench_" + experiment + (quick ? "_quick" : "") + ".json");
+int Options::count(const std::string& name, int fallback) {
+  const int n = integer(name, fallback);
+  if (n < 1) throw std::invalid_argument("--" + name + " must be >= 1");
+  return n;
+}
+std::vector<int> Options::counts(const std::string& name, const std::string& fallback) {
+  std::vector<int> out;
+  for (const std::string& x : list(name, fallback)) out.push_back(std::stoi(x));
+  if (out.empty() || *std::min_element(out.begin(), out.end()) < 1)
+    throw std::invalid_argument("--" + name + " takes counts >= 1");
+  return out;
 }
 void Options::finish() const {
   for (std::size_t i = 0; i < args_.size(); ++i)
     if (!used_[i]) throw std::invalid_argument("unknown or misplaced argument " + args_[i]);
+}
+
+Experiment::Experiment(Options& o, const std::string& name, int default_iterations) {
+  quick = o.flag("quick"), seed = o.integer("seed", 20210530);
+  max_iterations = o.count("max-iterations", default_iterations);
+  robots_dir = o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR);
+  json =
+      o.text("json", std::string(KIDO_BENCH_OUT_DIR) + "/bench_" + name + (quick ? "_quick" : "") + ".json");
+}
+
+void Experiment::readTiming(Options& o, int repeats) {
+  Timing& t = timing;
+  t.max_repeats = o.count("repeats", quick ? 1 : repeats);
+  t.min_repeats = std::min(o.count("min-repeats", 3), t.max_repeats);
+  t.budget_s = o.number("budget", 8), t.warmup = !quick, t.floor_batches = quick ? 2 : 5;
+}
+
+const Cell& Experiment::timedCell(Cell cell, const Runners& runners, const pinocchio::Model& model,
+                                  const AfterSolve& after) {
+  Floor floor(model, seed + 4);
+  cells.push_back(runCell(std::move(cell), runners, timing, &floor, after));
+  const int threads = cells.back().threads;
+  for (const auto& r : runners)
+    checks.add("every solver runs the requested thread count (|difference|)", 0,
+               std::abs(r->threads - threads), r->threads == threads);
+  return cells.back();
 }
 
 }  // namespace bench

@@ -119,12 +119,13 @@ struct Cell {
   double floor_ms = NAN;  ///< N (median t_RNEA + median t_dRNEA)
   const Series& of(const std::string& runner) const;
 };
+using Runners = std::vector<std::unique_ptr<Runner>>;
 /// Called after every recorded solve (the first repeat), before the next solve: checks read its trajectory.
 using AfterSolve = std::function<void(std::size_t runner, std::size_t state, Solve& solve)>;
 /// For each repeat, for each state, every runner in turn; the floor (if any) sampled before each repeat; then
 /// printCell: a line per runner (outcomes, iterations and solve times when converged, the extras' maxima).
-Cell runCell(Cell cell, const std::vector<std::unique_ptr<Runner>>& runners, const Timing& timing,
-             Floor* floor = nullptr, const AfterSolve& after = {});
+Cell runCell(Cell cell, const Runners& runners, const Timing& timing, Floor* floor = nullptr,
+             const AfterSolve& after = {});
 void printCell(const Cell& cell);
 
 /// Correctness checks, never timing (bench/plot.py reports the speed goals); a failure makes the exit
@@ -138,6 +139,12 @@ class Checks {
     std::vector<std::string> notes;
   };
   void add(const std::string& name, double tolerance, double value, bool pass, const std::string& note = "");
+  void atMost(const std::string& name, double tolerance, double value, const std::string& note = "") {
+    add(name, tolerance, value, value <= tolerance, note);
+  }
+  void require(const std::string& name, bool pass, const std::string& note = "") {  ///< 1 = a miss
+    add(name, 0, !pass, pass, note);
+  }
   bool report() const;  ///< prints them; true if all passed
   std::vector<Check> list;
 };
@@ -150,21 +157,43 @@ class Options {
   std::string text(const std::string& name, const std::string& fallback);
   double number(const std::string& name, double fallback);
   int integer(const std::string& name, int fallback) { return static_cast<int>(number(name, fallback)); }
+  int count(const std::string& name, int fallback);                                     ///< an integer >= 1
   std::vector<std::string> list(const std::string& name, const std::string& fallback);  ///< comma-separated
-  /// --json, or bench_<experiment>[_quick].json
-  std::string json(const std::string& experiment, bool quick);
+  std::vector<int> counts(const std::string& name, const std::string& fallback);        ///< of counts
   void finish() const;
 
  private:
+  std::size_t find(const std::string& name);  ///< the index of --name (marked read), or the size
   std::vector<std::string> args_;
   std::vector<bool> used_;
 };
 
 std::string loadAverage();
 void printMachine(const std::string& title);  ///< the header of every run: title, machine, versions, load
-/// Prints the checks and writes the JSON: `fields`, machine, versions, cells, checks. The exit status: 0, 1
-/// if a check failed, 2 if the file cannot be written.
-int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells, const Checks& checks,
-              const std::string& load_start);
+
+/// What every experiment has: the common options, its checks and cells, and the JSON file.
+struct Experiment {
+  /// Reads --quick, --seed, --max-iterations (default `max_iterations`), --robots-dir and --json (default
+  /// bench_<name>[_quick].json).
+  Experiment(Options& o, const std::string& name, int default_iterations);
+  const char* mode() const { return quick ? "quick" : "full"; }
+  /// `timing` from --repeats (default `repeats`; quick: 1), --min-repeats 3 and --budget 8 (s per cell); a
+  /// warm-up solve of every runner and 5 floor batches per repeat (quick: none, 2).
+  void readTiming(Options& o, int repeats);
+  /// A cell with the dynamics floor of `model`; then the check that every runner ran the cell's threads.
+  const Cell& timedCell(Cell cell, const Runners& runners, const pinocchio::Model& model,
+                        const AfterSolve& after = {});
+  /// Prints the checks and writes the JSON: `fields`, machine, versions, cells, checks. The exit status: 0,
+  /// 1 if a check failed, 2 if the file cannot be written.
+  int finish(J fields) const;
+
+  bool quick = false;
+  unsigned seed = 0;
+  int max_iterations = 0;
+  std::string robots_dir, json, load_start = loadAverage();
+  Timing timing;
+  Checks checks;
+  std::vector<Cell> cells;
+};
 
 }  // namespace bench

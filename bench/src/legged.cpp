@@ -92,40 +92,37 @@ std::pair<CrocModel, CrocModel> crocModels(const Legged& l, const kido::Baumgart
   x_ref << l.q_ref, VectorXd::Zero(nv);
   w_x << l.w_q, l.w_v;
   w_terminal << 10 * l.w_q, 100 * l.w_v;
-  auto cost = [&](std::shared_ptr<ResidualModelAbstract> r, std::shared_ptr<ActivationModelAbstract> a = {}) {
-    return a ? std::make_shared<CostModelResidual>(state, a, r)
-             : std::make_shared<CostModelResidual>(state, r);
+  // A residual's cost into `sum`: quadratic, unless `a` is given.
+  auto add = [&](CostModelSum& sum, const std::string& name, std::shared_ptr<ResidualModelAbstract> r,
+                 double weight, std::shared_ptr<ActivationModelAbstract> a = nullptr) {
+    sum.addCost(
+        name,
+        a ? std::make_shared<CostModelResidual>(state, a, r) : std::make_shared<CostModelResidual>(state, r),
+        weight);
   };
   auto running = std::make_shared<CostModelSum>(state, nu),
        terminal = std::make_shared<CostModelSum>(state, nu);
-  auto weighted = [](const VectorXd& w) { return std::make_shared<ActivationModelWeightedQuad>(w); };
-  running->addCost("state", cost(std::make_shared<ResidualModelState>(state, x_ref, nu), weighted(w_x)), 1);
-  terminal->addCost("state",
-                    cost(std::make_shared<ResidualModelState>(state, x_ref, nu), weighted(w_terminal)), 1);
-  running->addCost("a", cost(std::make_shared<ResidualModelJointAcceleration>(state, VectorXd::Zero(nv), nu)),
-                   1e-2);
+  const auto state_residual = std::make_shared<ResidualModelState>(state, x_ref, nu);
+  add(*running, "state", state_residual, 1, std::make_shared<ActivationModelWeightedQuad>(w_x));
+  add(*terminal, "state", state_residual, 1, std::make_shared<ActivationModelWeightedQuad>(w_terminal));
+  add(*running, "a", std::make_shared<ResidualModelJointAcceleration>(state, VectorXd::Zero(nv), nu), 1e-2);
   const VectorXd no_torque = VectorXd::Zero(actuation->get_nu());
   if (inverse)
-    running->addCost("u", cost(std::make_shared<ResidualModelJointEffort>(state, actuation, no_torque, nu)),
-                     1e-3);
+    add(*running, "u", std::make_shared<ResidualModelJointEffort>(state, actuation, no_torque, nu), 1e-3);
   else
-    running->addCost("u", cost(std::make_shared<ResidualModelControl>(state, nu)), 1e-3);
+    add(*running, "u", std::make_shared<ResidualModelControl>(state, nu), 1e-3);
   const FrictionCone cone(Eigen::Matrix3d::Identity(), kMu, 4, true);  // inscribed pyramid, as kido's
+  const pinocchio::Force f_ref(Eigen::Vector3d(0, 0, l.foot_force), Eigen::Vector3d::Zero());
   for (const std::string& foot : l.feet) {
     const auto id = model.getFrameId(foot);
     contacts->addContact(foot, std::make_shared<ContactModel3D>(state, id, data.oMf[id].translation(),
                                                                 pinocchio::LOCAL_WORLD_ALIGNED, nu,
                                                                 Eigen::Vector2d(gains.k_p, gains.k_v)));
-    const pinocchio::Force f_ref(Eigen::Vector3d(0, 0, l.foot_force), Eigen::Vector3d::Zero());
-    running->addCost(foot + "_f",
-                     cost(std::make_shared<ResidualModelContactForce>(state, id, f_ref, 3, nu, !inverse)),
-                     1e-5);
-    auto barrier =
-        std::make_shared<ActivationModelQuadraticBarrier>(ActivationBounds(cone.get_lb(), cone.get_ub()));
-    running->addCost(
-        foot + "_cone",
-        cost(std::make_shared<ResidualModelContactFrictionCone>(state, id, cone, nu, !inverse), barrier),
-        10.0);
+    add(*running, foot + "_f", std::make_shared<ResidualModelContactForce>(state, id, f_ref, 3, nu, !inverse),
+        1e-5);
+    add(*running, foot + "_cone",
+        std::make_shared<ResidualModelContactFrictionCone>(state, id, cone, nu, !inverse), 10.0,
+        std::make_shared<ActivationModelQuadraticBarrier>(ActivationBounds(cone.get_lb(), cone.get_ub())));
   }
   if (inverse)
     return {
@@ -138,40 +135,29 @@ std::pair<CrocModel, CrocModel> crocModels(const Legged& l, const kido::Baumgart
 }  // namespace
 
 int runLegged(Options& o) {
-  const bool quick = o.flag("quick");
-  std::vector<int> horizons, threads;
-  for (const std::string& x : o.list("horizons", quick ? "20" : "20,50")) horizons.push_back(std::stoi(x));
-  for (const std::string& x : o.list("threads", quick ? "1" : "1,2")) threads.push_back(std::stoi(x));
-  const int states_count = o.integer("states", quick ? 1 : 5),
-            max_iterations = o.integer("max-iterations", 300);
-  const unsigned seed = o.integer("seed", 20210530);
-  Timing timing;
-  timing.max_repeats = o.integer("repeats", quick ? 1 : 20),
-  timing.min_repeats = std::min(3, timing.max_repeats);
-  timing.budget_s = o.number("budget", 8), timing.warmup = !quick, timing.floor_batches = quick ? 2 : 5;
-  const std::string json = o.json("legged", quick);
-  const Legged l = makeLegged(o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR));
+  Experiment e(o, "legged", 300);
+  const std::vector<int> horizons = o.counts("horizons", e.quick ? "20" : "20,50"),
+                         threads = o.counts("threads", e.quick ? "1" : "1,2");
+  const int states_count = o.count("states", e.quick ? 1 : 5);
+  e.readTiming(o, 20);
+  const Legged l = makeLegged(e.robots_dir);
   o.finish();
-  if (states_count < 1 || max_iterations < 1) throw std::invalid_argument("--states, --max-iterations >= 1");
-  const std::string load_start = loadAverage();
   printMachine(
       strf("kido legged benchmark (the paper's Fig. 3 posture problem): ANYmal, 4 point contacts; %s "
            "mode, %d initial state(s) (standing, v0 in [-0.2, 0.2]), T = 1 s",
-           quick ? "quick" : "full", states_count));
+           e.mode(), states_count));
   std::vector<State> states;  // the standing pose, random initial velocities
-  Random random(seed);
+  Random random(e.seed);
   for (int k = 0; k < states_count; ++k) states.push_back({l.q_stand, random.uniform(l.robot->nv(), 0.2)});
-  Checks checks;
-  std::vector<Cell> cells;
   for (int N : horizons)
     for (int t : threads) {
       kido::SolverOptions options;
-      options.max_iterations = max_iterations, options.threads = t;
-      std::vector<std::unique_ptr<Runner>> runners;
+      options.max_iterations = e.max_iterations, options.threads = t;
+      Runners runners;
       const auto problem = kidoProblem(l, N);
       runners.push_back(std::make_unique<KidoRunner>("kido", problem, options));
       for (const bool inverse : {false, true}) {
-        CrocSpec spec{nullptr, N, t, max_iterations};
+        CrocSpec spec{nullptr, N, t, e.max_iterations};
         spec.models = crocModels(l, problem->baumgarteGains(), inverse);
         runners.push_back(makeCroc(inverse ? "Intro-contact-invdyn" : "FDDP-contact-fwddyn",
                                    inverse ? CrocMethod::Intro : CrocMethod::FDDP, spec));
@@ -180,20 +166,13 @@ int runLegged(Options& o) {
         if (k > 0) return;
         double passive = 0;
         for (const VectorXd& u : runners[0]->trajectory().u) passive = std::max(passive, u.head<6>().norm());
-        checks.add("kido: converged, KKT error <= 1e-8 (1 = a miss)", 0, !s.converged, s.converged);
-        checks.add("kido: torques on the free-flyer, |u_base| max over stages", 1e-8, passive,
-                   passive <= 1e-8);
+        e.checks.require("kido: converged, KKT error <= 1e-8 (1 = a miss)", s.converged);
+        e.checks.atMost("kido: torques on the free-flyer, |u_base| max over stages", 1e-8, passive);
       };
-      Floor floor(l.robot->model(), seed + 4);
-      cells.push_back(runCell({"anymal", l.robot->nv(), N, t, states}, runners, timing, &floor, after));
-      for (const auto& r : runners)
-        checks.add("every solver runs the requested thread count (|difference|)", 0, std::abs(r->threads - t),
-                   r->threads == t);
+      e.timedCell({"anymal", l.robot->nv(), N, t, states}, runners, l.robot->model(), after);
     }
-  return finishRun(json,
-                   J::object("benchmark", "legged_fig3", "mode", quick ? "quick" : "full", "settings",
-                             J::object("T", 1.0, "horizons", horizons, "threads", threads, "q_ref", l.q_ref)),
-                   cells, checks, load_start);
+  const J settings = J::object("T", 1.0, "horizons", horizons, "threads", threads, "q_ref", l.q_ref);
+  return e.finish(J::object("benchmark", "legged_fig3", "mode", e.mode(), "settings", settings));
 }
 
 }  // namespace bench

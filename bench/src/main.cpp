@@ -4,26 +4,26 @@
 
 #include "harness.hpp"
 
-namespace bench {  // the experiments: sweep.cpp, robustness.cpp, constrained.cpp
+namespace bench {  // the experiments: sweep.cpp, robustness.cpp, constrained.cpp, legged.cpp
 int runSweep(Options& options);
 int runRobustness(Options& options);
 int runConstrained(Options& options);
 int runLegged(Options& options);
 }  // namespace bench
 
-const char* const kUsage = R"(usage: bench [--robustness | --constrained] [--quick] [--json PATH] [options]
+const char* const kUsage =
+    R"(usage: bench [--robustness | --constrained | --legged] [--quick] [options]; every experiment:
+       --seed 20210530 --max-iterations M --robots-dir DIR --json PATH
  (default)      the Fig. 1 sweep: --robots panda,iiwa,baxter,talos --horizons 50,100 --threads 1,2 --states 5
-                --seed 20210530 --repeats 30 --min-repeats 3 --budget 8 (seconds per cell: repeats = as many as
-                fit, within [min-repeats, repeats]) --max-iterations 100 --v-scale 10 (v0 in [-V, V])
-                --robots-dir DIR --iiwa-urdf PATH; --quick: 1 state, 1 repeat, no warm-up, cells at N = 50
-                --profile kido|kido-noLS|fddp|ddp|intro|phases [--profile-N 50] [--profile-solves 200]: one
-                solver's solves on the first robot for perf/callgrind, or kido's phases per --threads count
- --robustness   the Fig. 2 trials: --trials 200 (quick: 5) --seed K --max-iterations 300 --urdf PATH
-                --robots-dir DIR
- --constrained  the constrained arm: --states 5 --repeats 20 (quick: 2, 2) --seed S --max-iterations 300
-                --robots-dir DIR
- --legged       ANYmal's posture problem: --horizons 20,50 --threads 1,2 --states 5 --repeats 20 --budget 8
-                (quick: N = 20, 1 thread, 1 state, 1 repeat) --seed S --max-iterations 300 --robots-dir DIR
+                --repeats 30 --min-repeats 3 --budget 8 (seconds per cell: repeats = as many as fit, within
+                [min-repeats, repeats]) --max-iterations 100 --v-scale 10 (v0 in [-V, V]) --iiwa-urdf PATH;
+                quick: 1 state, 1 repeat, no warm-up, cells at N = 50. --profile kido|kido-noLS|fddp|ddp|intro|
+                phases [--profile-N 50] [--profile-solves 200]: one solver's solves on the first robot for
+                perf/callgrind, or kido's phases per --threads count
+ --robustness   the Fig. 2 trials: --trials 200 (quick: 5), max 300 iterations, --urdf PATH
+ --constrained  the constrained arm: --states 5 --repeats 20 (quick: 2, 2), max 300 iterations
+ --legged       ANYmal's posture problem: the sweep's timing options, --horizons 20,50 --threads 1,2 --states 5
+                --repeats 20, max 300 iterations (quick: N = 20, 1 thread, 1 state, 1 repeat)
 Every run checks correctness, never timing: exit status 1 if a check fails, 2 on bad arguments.
 )";
 

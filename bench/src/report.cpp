@@ -36,7 +36,7 @@ void printCell(const Cell& c) {
 namespace {
 
 /// Per solver: the times' order statistics and, per state, what its first repeat gave.
-J json(const Series& s) {
+J seriesJson(const Series& s) {
   std::vector<J> solves;
   for (std::size_t k = 0; k < s.solves.size(); ++k) {
     const Solve& r = s.solves[k];
@@ -86,8 +86,7 @@ void printMachine(const std::string& title) {
               machine().text.c_str(), versions().text.c_str(), loadAverage().c_str());
 }
 
-int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells, const Checks& checks,
-              const std::string& load_start) {
+int Experiment::finish(J fields) const {
   const bool ok = checks.report();
   std::vector<J> out, checked;
   for (const Checks::Check& c : checks.list)
@@ -96,7 +95,7 @@ int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells,
   for (const Cell& c : cells) {
     std::vector<J> states, series;
     for (const State& s : c.states) states.push_back(J::object("q0", s.q0, "v0", s.v0));
-    for (const Series& s : c.series) series.push_back(json(s));
+    for (const Series& s : c.series) series.push_back(seriesJson(s));
     out.push_back(J::object("case", c.name, "nv", c.nv, "N", c.N, "threads", c.threads, "repeats", c.repeats,
                             "floor_ms", c.floor_ms, "floor_rnea_us", c.floor_rnea,
                             "floor_rnea_derivatives_us", c.floor_derivatives, "load_average_start",
@@ -105,11 +104,11 @@ int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells,
   }
   fields.add("machine", machine().add("load_average_start", load_start, "load_average_end", loadAverage()),
              "versions", versions(), "cells", out, "checks", checked, "all_ok", ok);
-  std::ofstream file(path);
+  std::ofstream file(json);
   if (!(file << fields.text << "\n"))
-    return std::fprintf(stderr, "bench: cannot write %s\n", path.c_str()), 2;
+    return std::fprintf(stderr, "bench: cannot write %s\n", json.c_str()), 2;
   std::printf("\nload avg %s at the start, %s at the end; JSON written to %s\n", load_start.c_str(),
-              loadAverage().c_str(), path.c_str());
+              loadAverage().c_str(), json.c_str());
   if (!ok) std::fprintf(stderr, "bench: correctness check FAILED\n");
   return ok ? 0 : 1;
 }

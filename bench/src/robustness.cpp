@@ -7,22 +7,17 @@
 namespace bench {
 
 int runRobustness(Options& o) {
-  const bool quick = o.flag("quick");
-  const int trials = o.integer("trials", quick ? 5 : 200);
-  const int max_iterations = o.integer("max-iterations", 300);
-  const unsigned seed = o.integer("seed", 20210530);
-  const std::string json = o.json("robustness", quick);
-  const Arm arm = makeArm("panda", o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR), "", o.text("urdf", ""));
+  Experiment e(o, "robustness", 300);
+  const int trials = o.count("trials", e.quick ? 5 : 200);
+  const Arm arm = makeArm("panda", e.robots_dir, "", o.text("urdf", ""));
   o.finish();
   if (!arm.robot) throw std::invalid_argument(arm.missing + "; or pass --urdf path/to/panda.urdf");
-  if (trials < 1 || max_iterations < 1)
-    throw std::invalid_argument("--trials and --max-iterations must be >= 1");
-  const std::string load_start = loadAverage();
 
-  std::vector<std::unique_ptr<Runner>> solvers;
+  Runners solvers;
   auto kido = [&](const char* name, bool line_search, bool exact_hessian, bool switch_to_exact_hessian) {
     kido::SolverOptions options;
-    options.max_iterations = max_iterations, options.kkt_tolerance = 1e-8, options.line_search = line_search;
+    options.max_iterations = e.max_iterations, options.kkt_tolerance = 1e-8,
+    options.line_search = line_search;
     options.exact_hessian = exact_hessian, options.switch_to_exact_hessian = switch_to_exact_hessian;
     solvers.push_back(std::make_unique<KidoRunner>(name, armProblem(arm, 50), options));
   };
@@ -31,39 +26,38 @@ int runRobustness(Options& o) {
   kido("kido (defaults: line search, Hessian switch)", true, false, true);
   kido("kido exact Hessian (line search)", true, true, false);
   const std::size_t kido_count = solvers.size();
-  const CrocSpec recorded{&arm, 50, 1, max_iterations, true};
+  const CrocSpec recorded{&arm, 50, 1, e.max_iterations, true};
   solvers.push_back(makeCroc("crocoddyl-FDDP", CrocMethod::FDDP, recorded));
   solvers.push_back(makeCroc("crocoddyl-DDP", CrocMethod::DDP, recorded));
 
   // Trial t starts from mt19937(seed + t).
   std::vector<State> states;
-  for (int t = 0; t < trials; ++t) states.push_back(drawStates(*arm.robot, 1, seed + t, 10.0).front());
+  for (int t = 0; t < trials; ++t) states.push_back(drawStates(*arm.robot, 1, e.seed + t, 10.0).front());
   printMachine(
       strf("kido robustness (the paper's Fig. 2): panda (7 DOF), costs (28)/(29), T = 1 s, N = 50; %s mode, "
            "%d trials (seeds %u + t), max %d iterations, 1 thread",
-           quick ? "quick" : "full", trials, seed, max_iterations));
+           e.mode(), trials, e.seed, e.max_iterations));
 
-  Checks checks;
+  Checks& checks = e.checks;
   auto compareCost = [&](double croc, double kido) {
     const double rel = std::abs(croc - kido) / std::max(std::abs(kido), 1e-300);
-    checks.add("crocoddyl's cost vs kido's at the same trajectory (relative)", 1e-12, rel, rel <= 1e-12);
+    checks.atMost("crocoddyl's cost vs kido's at the same trajectory (relative)", 1e-12, rel);
   };
   auto after = [&](std::size_t k, std::size_t t, Solve& s) {
     if (k >= kido_count) {
       const double stop = s.extra.at("stop_definition_mismatch");
-      return checks.add("crocoddyl get_stop() vs |d_0 + d_1/2| from get_d() (relative)", 1e-12, stop,
-                        stop <= 1e-12);
+      return checks.atMost("crocoddyl get_stop() vs |d_0 + d_1/2| from get_d() (relative)", 1e-12, stop);
     }
     if (!s.converged) return;
     const double kkt = std::max(s.stop, s.history.back().measure);
-    checks.add("converged kido trials: final KKT error", 1e-8, kkt, kkt <= 1e-8);
+    checks.atMost("converged kido trials: final KKT error", 1e-8, kkt);
     const kido::Solution solution = solvers[k]->trajectory();
     const Replay r = replay(arm.robot->model(), solution, kkt);
     s.extra["rollout_drift"] = r.rollout, s.extra["one_step_defect"] = r.one_step;
-    checks.add("converged kido trials: aba explicit-Euler one-step defect / its bound from the KKT error", 1,
-               r.ratio, r.ratio <= 1);
-    checks.add("converged kido trials: |(q, v) - aba explicit-Euler rollout of u|_inf", kRolloutTolerance,
-               r.rollout, r.rollout <= kRolloutTolerance);
+    checks.atMost("converged kido trials: aba explicit-Euler one-step defect / its bound from the KKT error",
+                  1, r.ratio);
+    checks.atMost("converged kido trials: |(q, v) - aba explicit-Euler rollout of u|_inf", kRolloutTolerance,
+                  r.rollout);
     if (k > 0) return;
     // crocoddyl's cost at kido's solution, and at kido's initial guess (q0, v0, u = a = 0: kido's iterate 0).
     compareCost(solvers[kido_count]->cost(solution), s.cost);
@@ -74,13 +68,10 @@ int runRobustness(Options& o) {
       for (VectorXd& x : *xs) x.setZero();
     compareCost(solvers[kido_count]->cost(guess), s.history.front().cost);
   };
-  Timing timing;
-  timing.warmup = false;
-  const std::vector<Cell> cells = {runCell({"panda", 7, 50, 1, states}, solvers, timing, nullptr, after)};
-  const J fields =
-      J::object("benchmark", "robustness_fig2", "mode", quick ? "quick" : "full", "problem", arm.json(),
-                "seed", seed, "trials", trials, "max_iterations", max_iterations);  // BENCHMARKS.md
-  return finishRun(json, fields, cells, checks, load_start);
+  e.timing.warmup = false;
+  e.cells = {runCell({"panda", 7, 50, 1, states}, solvers, e.timing, nullptr, after)};
+  return e.finish(J::object("benchmark", "robustness_fig2", "mode", e.mode(), "problem", arm.json(), "seed",
+                            e.seed, "trials", trials, "max_iterations", e.max_iterations));  // BENCHMARKS.md
 }
 
 }  // namespace bench

@@ -11,44 +11,27 @@ namespace bench {
 namespace {
 
 /// The experiment: which robots, sizes and thread counts, how many states and repeats.
-struct Sweep {
+struct Sweep : Experiment {
+  explicit Sweep(Options& o) : Experiment(o, "sweep", 100) {
+    robots = o.list("robots", "panda,iiwa,baxter,talos");
+    const bool horizons_given = !o.text("horizons", "").empty();  // else quick mode's cells: N = 50 only
+    check_horizons = o.counts("horizons", "50,100");
+    horizons = quick && !horizons_given ? std::vector<int>{50} : check_horizons;
+    threads = o.counts("threads", "1,2");
+    states = o.count("states", quick ? 1 : 5);  // initial states per robot
+    v_scale = o.number("v-scale", 10);          // v0 uniform in [-10, 10], as in the paper
+    readTiming(o, 30);
+  }
   std::vector<std::string> robots;
   std::vector<int> horizons, check_horizons, threads;
-  int states, max_iterations;
+  int states;
   double v_scale;
-  unsigned seed;
-  Timing timing;
 };
-
-Sweep describe(Options& o, bool quick) {
-  auto integers = [&](const char* name, const char* fallback) {
-    std::vector<int> out;
-    for (const std::string& x : o.list(name, fallback)) out.push_back(std::stoi(x));
-    return out;
-  };
-  Sweep s;
-  s.robots = o.list("robots", "panda,iiwa,baxter,talos");
-  const bool horizons_given = !o.text("horizons", "").empty();  // else quick mode's cells: N = 50 only
-  s.check_horizons = integers("horizons", "50,100");
-  s.horizons = quick && !horizons_given ? std::vector<int>{50} : s.check_horizons;
-  s.threads = integers("threads", "1,2");
-  s.states = o.integer("states", quick ? 1 : 5);  // initial states per robot
-  s.max_iterations = o.integer("max-iterations", 100);
-  s.v_scale = o.number("v-scale", 10);  // v0 uniform in [-10, 10], as in the paper
-  s.seed = o.integer("seed", 20210530);
-  Timing& t = s.timing;
-  t.max_repeats = o.integer("repeats", quick ? 1 : 30);
-  t.min_repeats = std::min(o.integer("min-repeats", 3), t.max_repeats);
-  t.budget_s = o.number("budget", 8), t.warmup = !quick, t.floor_batches = quick ? 2 : 5;
-  if (s.states < 1 || s.max_iterations < 1 || t.min_repeats < 1 || s.horizons.empty() || s.threads.empty())
-    throw std::invalid_argument("--states, --repeats, --min-repeats and --max-iterations must be >= 1");
-  return s;
-}
 
 /// The solvers of a cell: kido (defaults), kido-noLS (the paper: full Gauss-Newton steps), crocoddyl's FDDP,
 /// DDP and Intro.
-std::vector<std::unique_ptr<Runner>> solvers(const Arm& arm, int N, int threads, int max_iterations) {
-  std::vector<std::unique_ptr<Runner>> out;
+Runners solvers(const Arm& arm, int N, int threads, int max_iterations) {
+  Runners out;
   for (const bool paper : {false, true}) {
     kido::SolverOptions o;
     o.max_iterations = max_iterations, o.threads = threads,
@@ -64,18 +47,19 @@ std::vector<std::unique_ptr<Runner>> solvers(const Arm& arm, int N, int threads,
 
 /// Per robot, before the timings: the same costs everywhere, crocoddyl's dynamics are pinocchio's, kido's
 /// solutions obey pinocchio's dynamics, and (once) that wrong torques fail that replay check.
-void checkArm(const Arm& arm, const Sweep& s, const State& x, Checks& checks, bool negative_control) {
+void checkArm(const Arm& arm, Sweep& s, const State& x, bool negative_control) {
   const pinocchio::Model& model = arm.robot->model();
+  Checks& checks = s.checks;
   const double aba = crocAbaMismatch(model, 100, s.seed + 1);
-  checks.add(arm.name + ": crocoddyl's forward dynamics vs pinocchio::aba, max |da|", 1e-9, aba, aba <= 1e-9);
+  checks.atMost(arm.name + ": crocoddyl's forward dynamics vs pinocchio::aba, max |da|", 1e-9, aba);
   const int N = s.check_horizons.front();
   const kido::Solution traj = commonTrajectory(arm, x.q0, N, s.seed + 5);
   const double k = KidoRunner("", armProblem(arm, N), {}).cost(traj);
   const double f = makeCroc("", CrocMethod::FDDP, {&arm, N})->cost(traj);
   const double i = makeCroc("", CrocMethod::Intro, {&arm, N})->cost(traj);
   const double gap = std::max(std::abs(f - k), std::abs(i - k)) / std::abs(k);
-  checks.add(arm.name + ": a common trajectory's cost, kido vs crocoddyl fwd- and inv-dyn (relative)", 1e-10,
-             gap, gap <= 1e-10, strf("N=%d: kido %.12g, crocoddyl fwd-dyn %.12g, inv-dyn %.12g", N, k, f, i));
+  checks.atMost(arm.name + ": a common trajectory's cost, kido vs crocoddyl fwd- and inv-dyn (relative)",
+                1e-10, gap, strf("N=%d: kido %.12g, crocoddyl fwd-dyn %.12g, inv-dyn %.12g", N, k, f, i));
   for (int n : s.check_horizons) {
     kido::SolverOptions options;
     options.max_iterations = s.max_iterations;
@@ -108,14 +92,14 @@ void checkCell(const Cell& c, Checks& checks) {
       const std::string miss = strf("%s N=%d thr=%d %s state %zu: not converged (%s)", c.name.c_str(), c.N,
                                     c.threads, name.c_str(), i, r.status.c_str());
       if (name == "kido")
-        checks.add("every kido solve converged (1 = a miss)", 0, !r.converged, r.converged,
-                   r.converged ? "" : miss);
+        checks.require("every kido solve converged (1 = a miss)", r.converged, r.converged ? "" : miss);
       else if (!r.converged)
         std::printf("  note: %s\n", miss.c_str());
-      const double gap = std::abs(r.cost - fddp.cost) / std::abs(fddp.cost), tolerance = 0.075 * 50 / c.N;
+      const double gap = std::abs(r.cost - fddp.cost) / std::abs(fddp.cost);
       if (fddp.converged)
-        checks.add(strf("kido and kido-noLS vs FDDP final cost, N=%d (explicit vs semi-implicit Euler)", c.N),
-                   tolerance, gap, gap <= tolerance);
+        checks.atMost(
+            strf("kido and kido-noLS vs FDDP final cost, N=%d (explicit vs semi-implicit Euler)", c.N),
+            0.075 * 50 / c.N, gap);
     }
 }
 
@@ -163,18 +147,14 @@ void profile(const Arm& arm, const Sweep& s, const std::string& which, int N, in
 }  // namespace
 
 int runSweep(Options& o) {
-  const bool quick = o.flag("quick");
-  const Sweep s = describe(o, quick);
-  const std::string json = o.json("sweep", quick), which = o.text("profile", "");
-  const int profile_N = o.integer("profile-N", 50), profile_solves = o.integer("profile-solves", 200);
-  const std::string robots_dir = o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR),
-                    iiwa = o.text("iiwa-urdf", "");
+  Sweep s(o);
+  const std::string which = o.text("profile", ""), iiwa = o.text("iiwa-urdf", "");
+  const int profile_N = o.count("profile-N", 50), profile_solves = o.count("profile-solves", 200);
   o.finish();
-  const std::string load_start = loadAverage();
   std::vector<Arm> arms;
   std::vector<std::string> skipped;
   for (const std::string& name : s.robots) {
-    Arm arm = makeArm(name, robots_dir, iiwa);
+    Arm arm = makeArm(name, s.robots_dir, iiwa);
     if (arm.robot) arms.push_back(arm);
     if (!arm.robot) skipped.push_back(name + ": " + arm.missing);
   }
@@ -183,24 +163,18 @@ int runSweep(Options& o) {
   printMachine(
       strf("kido benchmark sweep (the paper's Fig. 1): kido vs crocoddyl FDDP, DDP and Intro; %s mode, "
            "%d state(s) per robot, T = 1 s",
-           quick ? "quick" : "full", s.states));
+           s.mode(), s.states));
   for (const std::string& k : skipped) std::printf("skipped  : %s\n", k.c_str());
-  Checks checks;
-  std::vector<Cell> cells;
   std::vector<J> cases;
   for (const Arm& arm : arms) {
     const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
-    checkArm(arm, s, states.front(), checks, &arm == &arms.front());
+    checkArm(arm, s, states.front(), &arm == &arms.front());
     cases.push_back(arm.json());
     for (int N : s.horizons)
       for (int threads : s.threads) {
-        const auto runners = solvers(arm, N, threads, s.max_iterations);
-        for (const auto& r : runners)
-          checks.add("every solver runs the requested thread count (|difference|)", 0,
-                     std::abs(r->threads - threads), r->threads == threads);
-        Floor floor(arm.robot->model(), s.seed + 4);
-        cells.push_back(runCell({arm.name, arm.robot->nv(), N, threads, states}, runners, s.timing, &floor));
-        checkCell(cells.back(), checks);
+        const Cell cell{arm.name, arm.robot->nv(), N, threads, states};
+        checkCell(s.timedCell(cell, solvers(arm, N, threads, s.max_iterations), arm.robot->model()),
+                  s.checks);
       }
   }
   const Timing& t = s.timing;
@@ -208,10 +182,8 @@ int runSweep(Options& o) {
       J::object("T", 1.0, "horizons", s.horizons, "threads", s.threads, "states", s.states, "v_scale",
                 s.v_scale, "seed", s.seed, "max_iterations", s.max_iterations, "repeats",
                 std::vector<int>{t.min_repeats, t.max_repeats}, "budget_s", t.budget_s);
-  return finishRun(json,
-                   J::object("benchmark", "sweep_fig1", "mode", quick ? "quick" : "full", "settings",
-                             settings, "skipped", skipped, "cases", cases),
-                   cells, checks, load_start);
+  return s.finish(J::object("benchmark", "sweep_fig1", "mode", s.mode(), "settings", settings, "skipped",
+                            skipped, "cases", cases));
 }
 
 }  // namespace bench
