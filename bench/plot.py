@@ -152,12 +152,8 @@ def constrained_table(data):
         excess = by["kido, no limits (reference)"][i]["extra"]["violation_torque"]
         gap = f"{100 * (box['cost'] / torque['cost'] - 1):+.2f}%"
         lines.append([i, *cells, gap, f"{excess:.2f}", f"{box['extra']['violation_velocity']:.3f}"])
-    extra = [
-        "BoxFDDP cost vs kido torque",
-        "unconstrained torque excess (N m)",
-        "BoxFDDP velocity viol. (rad/s)",
-    ]
-    return "per state: iterations / final cost\n\n" + table(["state", *by, *extra], lines)
+    extra = "BoxFDDP cost vs kido torque|unconstrained torque excess (N m)|BoxFDDP velocity viol. (rad/s)"
+    return "per state: iterations / final cost\n\n" + table(["state", *by, *extra.split("|")], lines)
 
 
 def legged_table(data):
