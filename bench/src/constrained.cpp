@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <random>
 
-#include "arm.hpp"
+#include "problem.hpp"
 
 namespace bench {
 
@@ -25,11 +25,11 @@ constexpr double kVScale = 1.0, kMargin = 0.05;  ///< v0 in [-1, 1]; q0 at least
 /// instance): torque = max(0.5 x its peak |u_j|, 1.2 x the largest |g_j(q)| over 2000 random configurations
 /// within the limits, the states' and q_ref); velocity = max(0.6 x its peak |v_j|, 1.25 x v_scale), at most
 /// the URDF's.
-Limits calibrate(const Arm& arm, unsigned seed) {
+Limits calibrate(const ProblemSpec& arm, unsigned seed) {
   const kido::Robot& robot = *arm.robot;
   const int n = robot.nv();
   Limits l{{}, {}, VectorXd::Zero(n), VectorXd::Zero(n), robot.gravityTorque(arm.q_ref).cwiseAbs()};
-  KidoRunner unconstrained("", armProblem(arm, 50), {});
+  KidoRunner unconstrained("", kidoProblem(arm, 50), {});
   for (const State& s : drawStates(robot, 5, seed, kVScale, kMargin)) {
     const Solve r = unconstrained.solve(s);
     if (!r.converged) throw std::runtime_error("unconstrained calibration solve failed: " + r.reason);
@@ -53,9 +53,9 @@ Limits calibrate(const Arm& arm, unsigned seed) {
   return l;
 }
 
-std::shared_ptr<kido::Problem> problem(const Arm& arm, const Limits& l, Limited limited) {
+std::shared_ptr<kido::Problem> problem(const ProblemSpec& arm, const Limits& l, Limited limited) {
   const kido::Robot& robot = *arm.robot;
-  auto p = armProblem(arm, 50);
+  auto p = kidoProblem(arm, 50);
   if (limited != None)
     p->addRunningConstraint(std::make_shared<kido::TorqueLimits>(robot, -l.torque, l.torque));
   if (limited != All) return p;
@@ -79,7 +79,7 @@ double outside(const std::vector<VectorXd>& ys, std::size_t count, const VectorX
 int runConstrained(Options& o) {
   Experiment e(o, "constrained", 300);
   const int states_count = o.count("states", e.quick ? 2 : 5), repeats = o.count("repeats", e.quick ? 2 : 20);
-  const Arm arm = makeArm("panda", e.robots_dir);
+  const ProblemSpec arm = makeArm("panda", e.robots_dir);
   o.finish();
   if (!arm.robot) throw std::invalid_argument(arm.missing);
   printMachine(

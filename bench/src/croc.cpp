@@ -1,67 +1,115 @@
 // crocoddyl's side of every experiment. Only crocoddyl's public C++ API is used.
 #include <cmath>
+#include <crocoddyl/core/activations/quadratic-barrier.hpp>
 #include <crocoddyl/core/activations/weighted-quadratic.hpp>
 #include <crocoddyl/core/costs/cost-sum.hpp>
 #include <crocoddyl/core/costs/residual.hpp>
 #include <crocoddyl/core/integrator/euler.hpp>
 #include <crocoddyl/core/optctrl/shooting.hpp>
 #include <crocoddyl/core/residuals/control.hpp>
+#include <crocoddyl/core/residuals/joint-acceleration.hpp>
 #include <crocoddyl/core/residuals/joint-effort.hpp>
 #include <crocoddyl/core/solvers/box-fddp.hpp>
 #include <crocoddyl/core/solvers/intro.hpp>
+#include <crocoddyl/multibody/actions/contact-fwddyn.hpp>
+#include <crocoddyl/multibody/actions/contact-invdyn.hpp>
 #include <crocoddyl/multibody/actions/free-fwddyn.hpp>
 #include <crocoddyl/multibody/actions/free-invdyn.hpp>
+#include <crocoddyl/multibody/actuations/floating-base.hpp>
 #include <crocoddyl/multibody/actuations/full.hpp>
+#include <crocoddyl/multibody/contacts/contact-3d.hpp>
+#include <crocoddyl/multibody/contacts/multiple-contacts.hpp>
+#include <crocoddyl/multibody/residuals/contact-force.hpp>
+#include <crocoddyl/multibody/residuals/contact-friction-cone.hpp>
 #include <crocoddyl/multibody/residuals/state.hpp>
 #include <crocoddyl/multibody/states/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/frames.hpp>
 
-#include "arm.hpp"
+#include "problem.hpp"
 
 namespace bench {
 
 namespace {
 
-using Dam = std::shared_ptr<crocoddyl::DifferentialActionModelAbstract>;
+using namespace crocoddyl;
+using Dam = std::shared_ptr<DifferentialActionModelAbstract>;
 
-/// Running (28) 0.5|x - (q_ref, 0)|^2 + 0.5e-3|u - u_ref|^2 (times dt by the integrator) and terminal (29)
-/// 0.5|x_N - (q_ref, 0)|^2 models. Inverse dynamics: u = RNEA(q, v, a) inside the model.
-std::pair<Dam, Dam> armModels(const pinocchio::Model& model, const VectorXd& q_ref, const VectorXd& u_ref,
-                              bool inverse_dynamics) {
-  auto state = std::make_shared<crocoddyl::StateMultibody>(std::make_shared<pinocchio::Model>(model));
-  auto actuation = std::make_shared<crocoddyl::ActuationModelFull>(state);
-  const int nv = model.nv;  // fully actuated: nu = nv, torques or accelerations
-  VectorXd x_ref(model.nq + nv);
-  x_ref << q_ref, VectorXd::Zero(nv);
-  auto quadratic = [&](std::shared_ptr<crocoddyl::ResidualModelAbstract> residual, const VectorXd& weights) {
-    auto activation = std::make_shared<crocoddyl::ActivationModelWeightedQuad>(weights);
-    return std::make_shared<crocoddyl::CostModelResidual>(state, activation, residual);
+/// The spec's running and terminal models (crocoddyl adds its costs in the order of their names), with
+/// ActivationModelWeightedQuad of its weights; the integrator multiplies the running cost by dt. Inverse
+/// dynamics: the controls are a (and the contact forces), u = RNEA(q, v, a) - J^T f inside the model.
+/// Contacts: ContactModel3D in LOCAL_WORLD_ALIGNED at kido's references, with kido's Baumgarte gains for N.
+std::pair<Dam, Dam> crocModels(const ProblemSpec& spec, int num_stages, bool inverse) {
+  const pinocchio::Model& model = spec.robot->model();
+  auto state = std::make_shared<StateMultibody>(std::make_shared<pinocchio::Model>(model));
+  std::shared_ptr<ActuationModelAbstract> actuation = std::make_shared<ActuationModelFull>(state);
+  if (spec.robot->hasFloatingBase()) actuation = std::make_shared<ActuationModelFloatingBase>(state);
+  const std::size_t nv = model.nv, na = actuation->get_nu(), nc = 3 * spec.contacts.size();
+  const std::size_t nu = inverse ? nv + nc : na;
+  auto running = std::make_shared<CostModelSum>(state, nu),
+       terminal = std::make_shared<CostModelSum>(state, nu);
+  auto add = [&](CostModelSum& sum, const std::string& name, std::shared_ptr<ResidualModelAbstract> residual,
+                 const VectorXd& weights) {
+    auto activation = std::make_shared<ActivationModelWeightedQuad>(weights);
+    sum.addCost(name, std::make_shared<CostModelResidual>(state, activation, residual), 1.0);
   };
-  auto state_cost =
-      quadratic(std::make_shared<crocoddyl::ResidualModelState>(state, x_ref, nv), VectorXd::Ones(2 * nv));
-  std::shared_ptr<crocoddyl::ResidualModelAbstract> control =
-      std::make_shared<crocoddyl::ResidualModelControl>(state, u_ref);
-  if (inverse_dynamics)
-    control = std::make_shared<crocoddyl::ResidualModelJointEffort>(state, actuation, u_ref);
-  auto running = std::make_shared<crocoddyl::CostModelSum>(state, nv);
-  auto terminal = std::make_shared<crocoddyl::CostModelSum>(state, nv);
-  running->addCost("state", state_cost, 1.0);
-  running->addCost("control", quadratic(control, 1e-3 * VectorXd::Ones(nv)), 1.0);
-  terminal->addCost("state", state_cost, 1.0);
-  using Inv = crocoddyl::DifferentialActionModelFreeInvDynamics;
-  using Fwd = crocoddyl::DifferentialActionModelFreeFwdDynamics;
-  if (inverse_dynamics)
+  VectorXd x_ref(model.nq + nv), w_x(2 * nv), w_terminal(2 * nv);
+  x_ref << spec.q_ref, VectorXd::Zero(nv);
+  w_x << spec.w_q, spec.w_v;
+  w_terminal << spec.w_q_terminal, spec.w_v_terminal;
+  const auto state_residual = std::make_shared<ResidualModelState>(state, x_ref, nu);
+  add(*running, "state", state_residual, w_x);
+  add(*terminal, "state", state_residual, w_terminal);
+  if (spec.w_a.size())
+    add(*running, "a", std::make_shared<ResidualModelJointAcceleration>(state, VectorXd::Zero(nv), nu),
+        spec.w_a);
+  const VectorXd u_ref = spec.u_ref.tail(na), w_u = spec.w_u.tail(na);  // the actuated joints'
+  if (inverse)
+    add(*running, "u", std::make_shared<ResidualModelJointEffort>(state, actuation, u_ref, nu), w_u);
+  else
+    add(*running, "u", std::make_shared<ResidualModelControl>(state, u_ref), w_u);
+  using Inv = DifferentialActionModelFreeInvDynamics;
+  using Fwd = DifferentialActionModelFreeFwdDynamics;
+  if (spec.contacts.empty() && inverse)
     return {std::make_shared<Inv>(state, actuation, running),
             std::make_shared<Inv>(state, actuation, terminal)};
-  return {std::make_shared<Fwd>(state, actuation, running),
-          std::make_shared<Fwd>(state, actuation, terminal)};
+  if (spec.contacts.empty())
+    return {std::make_shared<Fwd>(state, actuation, running),
+            std::make_shared<Fwd>(state, actuation, terminal)};
+  const kido::BaumgarteGains gains = kido::Problem(spec.robot, 1.0, num_stages).baumgarteGains();
+  pinocchio::Data data(model);
+  pinocchio::framesForwardKinematics(model, data, spec.q_contact);
+  auto contacts = std::make_shared<ContactModelMultiple>(state, nu);
+  const FrictionCone cone(Eigen::Matrix3d::Identity(), spec.mu, 4, true);  // inscribed pyramid, as kido's
+  const pinocchio::Force f_ref(Eigen::Vector3d(spec.f_ref), Eigen::Vector3d::Zero());
+  for (const std::string& frame : spec.contacts) {
+    const auto id = model.getFrameId(frame);
+    contacts->addContact(frame, std::make_shared<ContactModel3D>(state, id, data.oMf[id].translation(),
+                                                                 pinocchio::LOCAL_WORLD_ALIGNED, nu,
+                                                                 Eigen::Vector2d(gains.k_p, gains.k_v)));
+    add(*running, frame + "_f",
+        std::make_shared<ResidualModelContactForce>(state, id, f_ref, 3, nu, !inverse), spec.w_f);
+    const auto cone_residual =
+        std::make_shared<ResidualModelContactFrictionCone>(state, id, cone, nu, !inverse);
+    const auto barrier =
+        std::make_shared<ActivationModelQuadraticBarrier>(ActivationBounds(cone.get_lb(), cone.get_ub()));
+    running->addCost(frame + "_cone", std::make_shared<CostModelResidual>(state, barrier, cone_residual),
+                     10.0);
+  }
+  using ContactInv = DifferentialActionModelContactInvDynamics;
+  using ContactFwd = DifferentialActionModelContactFwdDynamics;
+  if (inverse)
+    return {std::make_shared<ContactInv>(state, actuation, contacts, running),
+            std::make_shared<ContactInv>(state, actuation, contacts, terminal)};
+  return {std::make_shared<ContactFwd>(state, actuation, contacts, running),
+          std::make_shared<ContactFwd>(state, actuation, contacts, terminal)};
 }
 
 /// Counts iterations (crocoddyl calls its callbacks once at the end of each) and, if asked, records them:
 /// iterate j's measure is the stop value of iteration j + 1, whose backward pass ran at iterate j; its cost
 /// is the previous callback's (j = 0: the initial guess's).
-struct Callback : crocoddyl::CallbackAbstract {
-  void operator()(crocoddyl::SolverAbstract& solver) override {
+struct Callback : CallbackAbstract {
+  void operator()(SolverAbstract& solver) override {
     ++count;
     if (!record) return;
     const double stop = solver.get_stop(), expected = std::abs(solver.get_d()[0] + 0.5 * solver.get_d()[1]);
@@ -82,22 +130,18 @@ class CrocRunner : public Runner {
  public:
   CrocRunner(const std::string& runner_name, CrocMethod method, const CrocSpec& spec)
       : spec_(spec), method_(method) {
-    auto [running, terminal] = spec.models.first ? spec.models
-                                                 : armModels(spec.arm->robot->model(), spec.arm->q_ref,
-                                                             spec.arm->u_ref, method == CrocMethod::Intro);
+    auto [running, terminal] = crocModels(*spec.problem, spec.num_stages, method == CrocMethod::Intro);
     const auto& state = *running->get_state();
     if (spec.torque_limit.size()) running->set_u_lb(-spec.torque_limit), running->set_u_ub(spec.torque_limit);
-    const std::vector<std::shared_ptr<crocoddyl::ActionModelAbstract>> runnings(
-        spec.num_stages,
-        std::make_shared<crocoddyl::IntegratedActionModelEuler>(running, 1.0 / spec.num_stages));
-    problem_ = std::make_shared<crocoddyl::ShootingProblem>(
-        VectorXd::Zero(state.get_nx()), runnings,
-        std::make_shared<crocoddyl::IntegratedActionModelEuler>(terminal, 0.0));
+    const std::vector<std::shared_ptr<ActionModelAbstract>> runnings(
+        spec.num_stages, std::make_shared<IntegratedActionModelEuler>(running, 1.0 / spec.num_stages));
+    problem_ = std::make_shared<ShootingProblem>(VectorXd::Zero(state.get_nx()), runnings,
+                                                 std::make_shared<IntegratedActionModelEuler>(terminal, 0.0));
     problem_->set_nthreads(spec.threads);
-    if (method == CrocMethod::FDDP) solver_ = std::make_shared<crocoddyl::SolverFDDP>(problem_);
-    if (method == CrocMethod::DDP) solver_ = std::make_shared<crocoddyl::SolverDDP>(problem_);
-    if (method == CrocMethod::BoxFDDP) solver_ = std::make_shared<crocoddyl::SolverBoxFDDP>(problem_);
-    if (method == CrocMethod::Intro) solver_ = std::make_shared<crocoddyl::SolverIntro>(problem_);
+    if (method == CrocMethod::FDDP) solver_ = std::make_shared<SolverFDDP>(problem_);
+    if (method == CrocMethod::DDP) solver_ = std::make_shared<SolverDDP>(problem_);
+    if (method == CrocMethod::BoxFDDP) solver_ = std::make_shared<SolverBoxFDDP>(problem_);
+    if (method == CrocMethod::Intro) solver_ = std::make_shared<SolverIntro>(problem_);
     if (spec.th_stop > 0) solver_->set_th_stop(spec.th_stop);
     callback_->record = spec.record;
     solver_->setCallbacks({callback_});
@@ -162,8 +206,8 @@ class CrocRunner : public Runner {
  private:
   CrocSpec spec_;
   CrocMethod method_;
-  std::shared_ptr<crocoddyl::ShootingProblem> problem_;
-  std::shared_ptr<crocoddyl::SolverDDP> solver_;  // every crocoddyl solver used here derives from SolverDDP
+  std::shared_ptr<ShootingProblem> problem_;
+  std::shared_ptr<SolverDDP> solver_;  // every crocoddyl solver used here derives from SolverDDP
   std::shared_ptr<Callback> callback_ = std::make_shared<Callback>();
 };
 
@@ -173,8 +217,9 @@ std::unique_ptr<Runner> makeCroc(const std::string& name, CrocMethod method, con
   return std::make_unique<CrocRunner>(name, method, spec);
 }
 
-double crocAbaMismatch(const pinocchio::Model& model, int samples, unsigned seed) {
-  const Dam dam = armModels(model, VectorXd::Zero(model.nq), VectorXd::Zero(model.nv), false).first;
+double crocAbaMismatch(const ProblemSpec& arm, int samples, unsigned seed) {
+  const pinocchio::Model& model = arm.robot->model();
+  const Dam dam = crocModels(arm, 1, false).first;
   auto data = dam->createData();
   pinocchio::Data pin(model);
   Random random(seed);

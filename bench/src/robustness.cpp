@@ -2,14 +2,14 @@
 // variants and crocoddyl's FDDP and DDP at their defaults; outcomes, iterations, times, per-iterate measures.
 #include <cstdio>
 
-#include "arm.hpp"
+#include "problem.hpp"
 
 namespace bench {
 
 int runRobustness(Options& o) {
   Experiment e(o, "robustness", 300);
   const int trials = o.count("trials", e.quick ? 5 : 200);
-  const Arm arm = makeArm("panda", e.robots_dir, "", o.text("urdf", ""));
+  const ProblemSpec arm = makeArm("panda", e.robots_dir, "", o.text("urdf", ""));
   o.finish();
   if (!arm.robot) throw std::invalid_argument(arm.missing + "; or pass --urdf path/to/panda.urdf");
 
@@ -19,7 +19,7 @@ int runRobustness(Options& o) {
     options.max_iterations = e.max_iterations, options.kkt_tolerance = 1e-8,
     options.line_search = line_search;
     options.exact_hessian = exact_hessian, options.switch_to_exact_hessian = switch_to_exact_hessian;
-    solvers.push_back(std::make_unique<KidoRunner>(name, armProblem(arm, 50), options));
+    solvers.push_back(std::make_unique<KidoRunner>(name, kidoProblem(arm, 50), options));
   };
   kido("kido-noLS (full Newton, Gauss-Newton: the paper)", false, false, false);
   kido("kido GN (line search, no Hessian switch)", true, false, false);

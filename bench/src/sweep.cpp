@@ -4,7 +4,7 @@
 #include <cctype>
 #include <cstdio>
 
-#include "arm.hpp"
+#include "problem.hpp"
 
 namespace bench {
 
@@ -30,13 +30,13 @@ struct Sweep : Experiment {
 
 /// The solvers of a cell: kido (defaults), kido-noLS (the paper: full Gauss-Newton steps), crocoddyl's FDDP,
 /// DDP and Intro.
-Runners solvers(const Arm& arm, int N, int threads, int max_iterations) {
+Runners solvers(const ProblemSpec& arm, int N, int threads, int max_iterations) {
   Runners out;
   for (const bool paper : {false, true}) {
     kido::SolverOptions o;
     o.max_iterations = max_iterations, o.threads = threads,
     o.line_search = o.switch_to_exact_hessian = !paper;
-    out.push_back(std::make_unique<KidoRunner>(paper ? "kido-noLS" : "kido", armProblem(arm, N), o));
+    out.push_back(std::make_unique<KidoRunner>(paper ? "kido-noLS" : "kido", kidoProblem(arm, N), o));
   }
   const std::pair<const char*, CrocMethod> croc[] = {
       {"FDDP", CrocMethod::FDDP}, {"DDP", CrocMethod::DDP}, {"Intro-invdyn", CrocMethod::Intro}};
@@ -47,14 +47,14 @@ Runners solvers(const Arm& arm, int N, int threads, int max_iterations) {
 
 /// Per robot, before the timings: the same costs everywhere, crocoddyl's dynamics are pinocchio's, kido's
 /// solutions obey pinocchio's dynamics, and (once) that wrong torques fail that replay check.
-void checkArm(const Arm& arm, Sweep& s, const State& x, bool negative_control) {
+void checkArm(const ProblemSpec& arm, Sweep& s, const State& x, bool negative_control) {
   const pinocchio::Model& model = arm.robot->model();
   Checks& checks = s.checks;
-  const double aba = crocAbaMismatch(model, 100, s.seed + 1);
+  const double aba = crocAbaMismatch(arm, 100, s.seed + 1);
   checks.atMost(arm.name + ": crocoddyl's forward dynamics vs pinocchio::aba, max |da|", 1e-9, aba);
   const int N = s.check_horizons.front();
   const kido::Solution traj = commonTrajectory(arm, x.q0, N, s.seed + 5);
-  const double k = KidoRunner("", armProblem(arm, N), {}).cost(traj);
+  const double k = KidoRunner("", kidoProblem(arm, N), {}).cost(traj);
   const double f = makeCroc("", CrocMethod::FDDP, {&arm, N})->cost(traj);
   const double i = makeCroc("", CrocMethod::Intro, {&arm, N})->cost(traj);
   const double gap = std::max(std::abs(f - k), std::abs(i - k)) / std::abs(k);
@@ -63,7 +63,7 @@ void checkArm(const Arm& arm, Sweep& s, const State& x, bool negative_control) {
   for (int n : s.check_horizons) {
     kido::SolverOptions options;
     options.max_iterations = s.max_iterations;
-    KidoRunner kido("kido", armProblem(arm, n), options);
+    KidoRunner kido("kido", kidoProblem(arm, n), options);
     const Solve r = kido.solve(x);
     const Replay re = replay(model, kido.trajectory(), r.stop);
     checks.add(
@@ -112,7 +112,7 @@ std::string profileKey(std::string name) {
 /// --profile SOLVER: only that solver's solves (1 thread) on the first robot, for perf/callgrind. --profile
 /// phases: kido's evaluate() (Algorithm 1, lines 1-3: the stage-parallel part) and computeDirection() (lines
 /// 4-9: the serial Riccati recursion, the expansion), timed apart at the first iterate, per thread count.
-void profile(const Arm& arm, const Sweep& s, const std::string& which, int N, int solves) {
+void profile(const ProblemSpec& arm, const Sweep& s, const std::string& which, int N, int solves) {
   const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
   for (auto& runner : bench::solvers(arm, N, 1, s.max_iterations)) {
     if (profileKey(runner->name) != profileKey(which)) continue;
@@ -124,7 +124,7 @@ void profile(const Arm& arm, const Sweep& s, const std::string& which, int N, in
                              msSince(start) / std::max(1L, iterations));
   }
   if (which != "phases") throw std::invalid_argument("--profile takes kido|kido-noLS|fddp|ddp|intro|phases");
-  auto problem = armProblem(arm, N);
+  auto problem = kidoProblem(arm, N);
   problem->setInitialState(states.front().q0, states.front().v0);
   for (int threads : s.threads) {
     kido::SolverOptions options;
@@ -151,10 +151,10 @@ int runSweep(Options& o) {
   const std::string which = o.text("profile", ""), iiwa = o.text("iiwa-urdf", "");
   const int profile_N = o.count("profile-N", 50), profile_solves = o.count("profile-solves", 200);
   o.finish();
-  std::vector<Arm> arms;
+  std::vector<ProblemSpec> arms;
   std::vector<std::string> skipped;
   for (const std::string& name : s.robots) {
-    Arm arm = makeArm(name, s.robots_dir, iiwa);
+    ProblemSpec arm = makeArm(name, s.robots_dir, iiwa);
     if (arm.robot) arms.push_back(arm);
     if (!arm.robot) skipped.push_back(name + ": " + arm.missing);
   }
@@ -166,7 +166,7 @@ int runSweep(Options& o) {
            s.mode(), s.states));
   for (const std::string& k : skipped) std::printf("skipped  : %s\n", k.c_str());
   std::vector<J> cases;
-  for (const Arm& arm : arms) {
+  for (const ProblemSpec& arm : arms) {
     const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
     checkArm(arm, s, states.front(), &arm == &arms.front());
     cases.push_back(arm.json());

@@ -1,33 +1,38 @@
 #pragma once
-// The fixed-base arm problem of every experiment (the paper's costs (28)/(29)): robots, initial states,
-// kido's runner, the crocoddyl adapter (croc.cpp), and the replay of a trajectory through pinocchio's own
-// dynamics.
+// The optimal-control problem of every experiment, one description built twice: by kidoProblem() and by the
+// crocoddyl adapter (croc.cpp). Also the robots, initial states, kido's runner, and the replay of a
+// trajectory through pinocchio's own dynamics.
 #include <random>
 
 #include "harness.hpp"
 
-namespace crocoddyl {
-template <typename Scalar>
-class DifferentialActionModelAbstractTpl;
-}
-
 namespace bench {
 
-/// A robot and the references q_ref_j = 0 (j even), pi/2 (j odd) clipped into the joint limits, u_ref =
-/// g(q_ref): running dt (0.5|q - q_ref|^2 + 0.5|v|^2 + 0.5e-3|u - u_ref|^2), terminal 0.5|q_N - q_ref|^2 +
-/// 0.5|v_N|^2, T = 1 s. panda (7 DOF), iiwa (7, from `iiwa_urdf`), baxter (14), talos (32):
-/// example-robot-data's URDFs in `robots_dir` (or `urdf`), fixed base, joints locked at the neutral
-/// configuration.
-struct Arm {
+/// A problem, T = 1 s: running dt (0.5|q - q_ref|^2_Wq + 0.5|v|^2_Wv + 0.5|a|^2_Wa + 0.5|u - u_ref|^2_Wu
+/// + per contact 0.5|f - f_ref|^2_Wf), terminal 0.5|q_N - q_ref|^2_WqN + 0.5|v_N|^2_WvN, each W diagonal
+/// (the w_ vectors). Contacts: point feet held where they are at q_contact (kido's Baumgarte gains for N), in
+/// friction cones of coefficient mu (crocoddyl: quadratic-barrier costs); joint_limits: kido's URDF limits on
+/// q, v and u (crocoddyl has none).
+struct ProblemSpec {
   std::string name, urdf, missing;  ///< missing: why there is no URDF (then no robot)
   std::vector<std::string> locked_joints;
   std::shared_ptr<kido::Robot> robot;
-  VectorXd q_ref, u_ref;
-  J json() const;
+  VectorXd q_ref, u_ref, w_q, w_v, w_a, w_u, w_q_terminal, w_v_terminal;  ///< w_a empty: no a cost
+  std::vector<std::string> contacts;
+  VectorXd q_contact, f_ref, w_f;  ///< f_ref, w_f: of each contact's 3 force components
+  double mu = 0;
+  bool joint_limits = false;
+  J json() const;  ///< the arm's record in the JSON
 };
-Arm makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf = "",
-            const std::string& urdf = "");
-std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages);
+/// The arms (the paper's costs (28)/(29)): the references q_ref_j = 0 (j even), pi/2 (j odd) clipped into
+/// the joint limits, u_ref = g(q_ref); every weight 1 but 1e-3 on u, no a cost, no contacts, no limits. panda
+/// (7 DOF), iiwa (7, from `iiwa_urdf`), baxter (14), talos (32): example-robot-data's URDFs in `robots_dir`
+/// (or `urdf`), fixed base, joints locked at the neutral configuration.
+ProblemSpec makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf = "",
+                    const std::string& urdf = "");
+/// kido's problem: costs in the order above (running and terminal apart), then the contacts' friction cones
+/// and the joint limits.
+std::shared_ptr<kido::Problem> kidoProblem(const ProblemSpec& spec, int num_stages);
 /// Uniform draws from mt19937(seed), in the order of the calls.
 struct Random {
   explicit Random(unsigned seed) : rng(seed) {}
@@ -56,25 +61,24 @@ class KidoRunner : public Runner {
   kido::Solver solver_;
 };
 
-/// crocoddyl 3.2.1: FDDP, DDP, BoxFDDP on DifferentialActionModelFreeFwdDynamics (controls u); Intro on
-/// DifferentialActionModelFreeInvDynamics (controls a, the torque cost by ResidualModelJointEffort). Initial
-/// guess x_i = (q0, v0), u_i = problem.quasiStatic; semi-implicit Euler.
+/// crocoddyl 3.2.1: FDDP, DDP, BoxFDDP on the forward dynamics (DifferentialActionModelFreeFwdDynamics, or
+/// ContactFwdDynamics with contacts: controls the actuated torques); Intro on the inverse dynamics
+/// (FreeInvDynamics or ContactInvDynamics: controls a, and the contact forces; the torque cost by
+/// ResidualModelJointEffort). Initial guess x_i = (q0, v0), u_i = problem.quasiStatic; semi-implicit Euler.
 enum class CrocMethod { FDDP, DDP, BoxFDDP, Intro };
-using CrocModel = std::shared_ptr<crocoddyl::DifferentialActionModelAbstractTpl<double>>;
 struct CrocSpec {
-  const Arm* arm = nullptr;  ///< the arm problem's models, unless `models` (running, terminal) are given
+  const ProblemSpec* problem = nullptr;
   int num_stages = 50;
   int threads = 1;  ///< crocoddyl's default is 2 whatever the machine: always set
   int max_iterations = 100;
   bool record = false;      ///< a callback records every iteration, and the initial guess's cost
   VectorXd torque_limit{};  ///< BoxFDDP: the box [-limit, limit] on every running node
   double th_stop = 0;       ///< > 0: set; otherwise crocoddyl's default
-  std::pair<CrocModel, CrocModel> models{};  ///< another problem's (legged.cpp), with their own controls
 };
 std::unique_ptr<Runner> makeCroc(const std::string& name, CrocMethod method, const CrocSpec& spec);
 /// Largest |a_crocoddyl - pinocchio::aba| over random (q, v, u): far above 1e-9, libcrocoddyl (compiled
 /// against its own pinocchio) and the pinocchio headers disagree on the Model layout.
-double crocAbaMismatch(const pinocchio::Model& model, int samples, unsigned seed);
+double crocAbaMismatch(const ProblemSpec& arm, int samples, unsigned seed);
 
 /// A trajectory against pinocchio::aba driven by its torques with kido's explicit Euler q+ = q (+) dt v,
 /// v+ = v + dt aba(q, v, u) (inf-norms over q and v, maxima over the stages).
@@ -93,6 +97,6 @@ inline bool replayPasses(const Replay& r) {
   return r.one_step <= kOneStepTolerance && r.rollout <= kRolloutTolerance;
 }
 /// A smooth, deliberately infeasible trajectory: q from q0 to q_ref, random v and a, u = ID(q, v, a).
-kido::Solution commonTrajectory(const Arm& arm, const VectorXd& q0, int num_stages, unsigned seed);
+kido::Solution commonTrajectory(const ProblemSpec& arm, const VectorXd& q0, int num_stages, unsigned seed);
 
 }  // namespace bench

@@ -1,6 +1,6 @@
-// kido's side of the arm problem, and the pinocchio algorithms the benchmark runs itself: the dynamics floor,
+// kido's side of the problem, and the pinocchio algorithms the benchmark runs itself: the dynamics floor,
 // the forward-dynamics replay and the common trajectory (with croc.cpp, its only pinocchio-heavy unit).
-#include "arm.hpp"
+#include "problem.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <fstream>
@@ -29,12 +29,13 @@ const RobotSpec kRobots[] = {  // Talos: 2x6 legs, 2 torso, 2x7 arms, 2 grippers
 
 }  // namespace
 
-Arm makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf,
-            const std::string& urdf) {
+ProblemSpec makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf,
+                    const std::string& urdf) {
   const RobotSpec* spec =
       std::find_if(std::begin(kRobots), std::end(kRobots), [&](auto& r) { return r.name == name; });
   if (spec == std::end(kRobots)) throw std::invalid_argument("unknown robot " + name);
-  Arm arm{name, urdf, "", spec->locked, nullptr, {}, {}};
+  ProblemSpec arm;
+  arm.name = name, arm.urdf = urdf, arm.locked_joints = spec->locked;
   if (arm.urdf.empty()) arm.urdf = name == "iiwa" ? iiwa_urdf : robots_dir + "/" + spec->urdf;
   if (arm.urdf.empty() || !std::ifstream(arm.urdf).good()) {
     arm.missing = name == "iiwa" ? "no iiwa URDF (pybullet not importable in the venv; pass --iiwa-urdf PATH)"
@@ -47,24 +48,35 @@ Arm makeArm(const std::string& name, const std::string& robots_dir, const std::s
   arm.q_ref = VectorXd::NullaryExpr(n, [](Eigen::Index j) { return j % 2 ? M_PI / 2 : 0.0; });
   arm.q_ref = arm.q_ref.cwiseMax(arm.robot->lowerPositionLimit()).cwiseMin(arm.robot->upperPositionLimit());
   arm.u_ref = arm.robot->gravityTorque(arm.q_ref);
+  arm.w_q = arm.w_v = arm.w_q_terminal = arm.w_v_terminal = VectorXd::Ones(n);
+  arm.w_u = 1e-3 * VectorXd::Ones(n);
   return arm;
 }
 
-J Arm::json() const {
+J ProblemSpec::json() const {
   return J::object("name", name, "urdf", urdf, "locked_joints", locked_joints, "nq", robot->nq(), "nv",
                    robot->nv(), "joint_names", robot->jointNames(), "q_ref", q_ref, "u_ref", u_ref);
 }
 
-std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages) {
-  const kido::Robot& robot = *arm.robot;
-  const VectorXd ones = VectorXd::Ones(robot.nv());
-  auto problem = std::make_shared<kido::Problem>(arm.robot, 1.0, num_stages);
-  problem->addRunningCost(std::make_shared<kido::ConfigurationCost>(robot, ones, arm.q_ref));
-  problem->addRunningCost(std::make_shared<kido::VelocityCost>(robot, ones));
-  problem->addRunningCost(std::make_shared<kido::TorqueCost>(robot, 1e-3 * ones, arm.u_ref));
-  problem->addTerminalCost(std::make_shared<kido::ConfigurationCost>(robot, ones, arm.q_ref));
-  problem->addTerminalCost(std::make_shared<kido::VelocityCost>(robot, ones));
-  return problem;
+std::shared_ptr<kido::Problem> kidoProblem(const ProblemSpec& s, int num_stages) {
+  const kido::Robot& r = *s.robot;
+  auto p = std::make_shared<kido::Problem>(s.robot, 1.0, num_stages);
+  for (const std::string& frame : s.contacts) p->addContact(frame, kido::ContactType::Point3D, s.q_contact);
+  p->addRunningCost(std::make_shared<kido::ConfigurationCost>(r, s.w_q, s.q_ref));
+  p->addTerminalCost(std::make_shared<kido::ConfigurationCost>(r, s.w_q_terminal, s.q_ref));
+  p->addRunningCost(std::make_shared<kido::VelocityCost>(r, s.w_v));
+  p->addTerminalCost(std::make_shared<kido::VelocityCost>(r, s.w_v_terminal));
+  if (s.w_a.size()) p->addRunningCost(std::make_shared<kido::AccelerationCost>(r, s.w_a));
+  p->addRunningCost(std::make_shared<kido::TorqueCost>(r, s.w_u, s.u_ref));
+  for (const std::string& frame : s.contacts) {
+    p->addRunningCost(std::make_shared<kido::ContactForceCost>(*p, frame, s.w_f, s.f_ref));
+    p->setFrictionCoefficient(frame, s.mu);
+  }
+  if (!s.joint_limits) return p;
+  p->addRunningConstraint(std::make_shared<kido::PositionLimits>(r));
+  p->addRunningConstraint(std::make_shared<kido::VelocityLimits>(r));
+  p->addRunningConstraint(std::make_shared<kido::TorqueLimits>(r));
+  return p;
 }
 
 VectorXd Random::uniform(int size, double scale) {
@@ -191,7 +203,7 @@ Replay replay(const pinocchio::Model& model, const kido::Solution& s, double kkt
   return r;
 }
 
-kido::Solution commonTrajectory(const Arm& arm, const VectorXd& q0, int num_stages, unsigned seed) {
+kido::Solution commonTrajectory(const ProblemSpec& arm, const VectorXd& q0, int num_stages, unsigned seed) {
   const pinocchio::Model& model = arm.robot->model();
   pinocchio::Data data(model);
   Random random(seed);
