@@ -18,7 +18,7 @@ foreach(prefix IN LISTS CMAKE_PREFIX_PATH)
 endforeach()
 message(STATUS "bench: kido ${kido_VERSION}, crocoddyl ${crocoddyl_VERSION}, robots in '${KIDO_BENCH_ERD_ROBOTS_DIR}'")
 
-# One executable; croc.cpp and arm.cpp are the translation units heavy with crocoddyl and pinocchio.
+# One executable; croc.cpp and problem.cpp are the translation units heavy with crocoddyl and pinocchio.
 file(GLOB sources CONFIGURE_DEPENDS src/*.cpp)
 add_executable(bench ${sources})
 target_link_libraries(bench PRIVATE kido::kido crocoddyl::crocoddyl)

@@ -10,12 +10,8 @@ namespace bench {
 
 namespace {
 
-enum Limited {
-  None,
-  Torque,
-  All,
-  Box
-};  ///< which limits a row's problem carries; Box: crocoddyl's torque box
+/// Which limits a row's problem carries; Box: crocoddyl's torque box.
+enum Limited { None, Torque, All, Box };
 struct Limits {
   VectorXd torque, velocity, peak_torque, peak_velocity, gravity_peak;
 };
@@ -63,15 +59,6 @@ std::shared_ptr<kido::Problem> problem(const ProblemSpec& arm, const Limits& l, 
   p->addRunningConstraint(std::make_shared<kido::PositionLimits>(robot));
   p->addTerminalConstraint(std::make_shared<kido::PositionLimits>(robot));
   return p;
-}
-
-/// Largest amount outside [lower, upper] over ys[0 .. count).
-double outside(const std::vector<VectorXd>& ys, std::size_t count, const VectorXd& lower,
-               const VectorXd& upper) {
-  double worst = 0;
-  for (std::size_t i = 0; i < std::min(count, ys.size()); ++i)
-    worst = std::max({worst, (ys[i] - upper).maxCoeff(), (lower - ys[i]).maxCoeff()});
-  return std::isfinite(worst) ? worst : INFINITY;
 }
 
 }  // namespace

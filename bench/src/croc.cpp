@@ -68,14 +68,14 @@ std::pair<Dam, Dam> crocModels(const ProblemSpec& spec, int num_stages, bool inv
     add(*running, "u", std::make_shared<ResidualModelJointEffort>(state, actuation, u_ref, nu), w_u);
   else
     add(*running, "u", std::make_shared<ResidualModelControl>(state, u_ref), w_u);
-  using Inv = DifferentialActionModelFreeInvDynamics;
-  using Fwd = DifferentialActionModelFreeFwdDynamics;
+  // The differential models on `running` and `terminal`: make(costs) for each.
+  auto both = [&](auto make) { return std::pair<Dam, Dam>{make(running), make(terminal)}; };
+  using FreeInv = DifferentialActionModelFreeInvDynamics;
+  using FreeFwd = DifferentialActionModelFreeFwdDynamics;
   if (spec.contacts.empty() && inverse)
-    return {std::make_shared<Inv>(state, actuation, running),
-            std::make_shared<Inv>(state, actuation, terminal)};
+    return both([&](auto costs) { return std::make_shared<FreeInv>(state, actuation, costs); });
   if (spec.contacts.empty())
-    return {std::make_shared<Fwd>(state, actuation, running),
-            std::make_shared<Fwd>(state, actuation, terminal)};
+    return both([&](auto costs) { return std::make_shared<FreeFwd>(state, actuation, costs); });
   const kido::BaumgarteGains gains = kido::Problem(spec.robot, 1.0, num_stages).baumgarteGains();
   pinocchio::Data data(model);
   pinocchio::framesForwardKinematics(model, data, spec.q_contact);
@@ -99,10 +99,8 @@ std::pair<Dam, Dam> crocModels(const ProblemSpec& spec, int num_stages, bool inv
   using ContactInv = DifferentialActionModelContactInvDynamics;
   using ContactFwd = DifferentialActionModelContactFwdDynamics;
   if (inverse)
-    return {std::make_shared<ContactInv>(state, actuation, contacts, running),
-            std::make_shared<ContactInv>(state, actuation, contacts, terminal)};
-  return {std::make_shared<ContactFwd>(state, actuation, contacts, running),
-          std::make_shared<ContactFwd>(state, actuation, contacts, terminal)};
+    return both([&](auto costs) { return std::make_shared<ContactInv>(state, actuation, contacts, costs); });
+  return both([&](auto costs) { return std::make_shared<ContactFwd>(state, actuation, contacts, costs); });
 }
 
 /// Counts iterations (crocoddyl calls its callbacks once at the end of each) and, if asked, records them:
@@ -178,10 +176,8 @@ class CrocRunner : public Runner {
     if (spec_.record) s.extra["stop_definition_mismatch"] = c.stop_mismatch;
     if (!spec_.torque_limit.size()) return s;
     const auto& node = problem_->get_runningModels().front();  // the bounds crocoddyl itself holds
-    double worst = 0;
-    for (const VectorXd& u : solver_->get_us())
-      worst = std::max({worst, (u - node->get_u_ub()).maxCoeff(), (node->get_u_lb() - u).maxCoeff()});
-    s.extra["reported_violation"] = std::isfinite(worst) ? worst : INFINITY;
+    const std::size_t N = spec_.num_stages;
+    s.extra["reported_violation"] = outside(solver_->get_us(), N, node->get_u_lb(), node->get_u_ub());
     return s;
   }
 

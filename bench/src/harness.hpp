@@ -82,7 +82,7 @@ class Runner {
 };
 
 /// Per-call times (us) of RNEA and its derivatives on 64 random states, one pinocchio::Data (hot caches): the
-/// floor of an inverse-dynamics iteration is N (t_RNEA + t_dRNEA). In arm.cpp.
+/// floor of an inverse-dynamics iteration is N (t_RNEA + t_dRNEA). In problem.cpp.
 struct Floor {
   Floor(const pinocchio::Model& model, unsigned seed);
   void sample(int batches, int calls_per_batch);

@@ -203,6 +203,14 @@ Replay replay(const pinocchio::Model& model, const kido::Solution& s, double kkt
   return r;
 }
 
+double outside(const std::vector<VectorXd>& ys, std::size_t count, const VectorXd& lower,
+               const VectorXd& upper) {
+  double worst = 0;
+  for (std::size_t i = 0; i < std::min(count, ys.size()); ++i)
+    worst = std::max({worst, (ys[i] - upper).maxCoeff(), (lower - ys[i]).maxCoeff()});
+  return std::isfinite(worst) ? worst : INFINITY;
+}
+
 kido::Solution commonTrajectory(const ProblemSpec& arm, const VectorXd& q0, int num_stages, unsigned seed) {
   const pinocchio::Model& model = arm.robot->model();
   pinocchio::Data data(model);

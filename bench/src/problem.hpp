@@ -96,6 +96,9 @@ constexpr double kOneStepTolerance = 1e-8, kRolloutTolerance = 1e-4;
 inline bool replayPasses(const Replay& r) {
   return r.one_step <= kOneStepTolerance && r.rollout <= kRolloutTolerance;
 }
+/// Largest amount outside [lower, upper] over ys[0 .. count) (non-finite: infinity).
+double outside(const std::vector<VectorXd>& ys, std::size_t count, const VectorXd& lower,
+               const VectorXd& upper);
 /// A smooth, deliberately infeasible trajectory: q from q0 to q_ref, random v and a, u = ID(q, v, a).
 kido::Solution commonTrajectory(const ProblemSpec& arm, const VectorXd& q0, int num_stages, unsigned seed);
 
