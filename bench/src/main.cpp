@@ -17,9 +17,8 @@ const char* const kUsage =
  (default)      the Fig. 1 sweep: --robots panda,iiwa,baxter,talos --horizons 50,100 --threads 1,2 --states 5
                 --repeats 30 --min-repeats 3 --budget 8 (seconds per cell: repeats = as many as fit, within
                 [min-repeats, repeats]) --max-iterations 100 --v-scale 10 (v0 in [-V, V]) --iiwa-urdf PATH;
-                quick: 1 state, 1 repeat, no warm-up, cells at N = 50. --profile kido|kido-noLS|fddp|ddp|intro|
-                phases [--profile-N 50] [--profile-solves 200]: one solver's solves on the first robot for
-                perf/callgrind, or kido's phases per --threads count
+                quick: 1 state, 1 repeat, no warm-up, cells at N = 50. --profile kido|kido-noLS|fddp|ddp|intro
+                [--profile-N 50] [--profile-solves 200]: one solver's solves on the first robot for perf/callgrind
  --robustness   the Fig. 2 trials: --trials 200 (quick: 5), max 300 iterations, --urdf PATH
  --constrained  the constrained arm: --states 5 --repeats 20 (quick: 2, 2), max 300 iterations
  --legged       ANYmal's posture problem: the sweep's timing options, --horizons 20,50 --threads 1,2 --states 5

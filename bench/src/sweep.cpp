@@ -109,9 +109,7 @@ std::string profileKey(std::string name) {
   return name.rfind("intro", 0) == 0 ? "intro" : name;
 }
 
-/// --profile SOLVER: only that solver's solves (1 thread) on the first robot, for perf/callgrind. --profile
-/// phases: kido's evaluate() (Algorithm 1, lines 1-3: the stage-parallel part) and computeDirection() (lines
-/// 4-9: the serial Riccati recursion, the expansion), timed apart at the first iterate, per thread count.
+/// --profile SOLVER: only that solver's solves (1 thread) on the first robot, for perf/callgrind.
 void profile(const ProblemSpec& arm, const Sweep& s, const std::string& which, int N, int solves) {
   const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
   for (auto& runner : bench::solvers(arm, N, 1, s.max_iterations)) {
@@ -123,25 +121,7 @@ void profile(const ProblemSpec& arm, const Sweep& s, const std::string& which, i
                              which.c_str(), arm.name.c_str(), N, solves, iterations,
                              msSince(start) / std::max(1L, iterations));
   }
-  if (which != "phases") throw std::invalid_argument("--profile takes kido|kido-noLS|fddp|ddp|intro|phases");
-  auto problem = kidoProblem(arm, N);
-  problem->setInitialState(states.front().q0, states.front().v0);
-  for (int threads : s.threads) {
-    kido::SolverOptions options;
-    options.threads = threads;
-    kido::Solver solver(problem, options);
-    std::vector<double> ms[2];            // evaluate, computeDirection
-    for (int i = 0; i < solves + 3; ++i)  // 3 warm-up rounds
-      for (int phase : {0, 1}) {
-        const auto start = Clock::now();
-        phase ? (void)solver.computeDirection() : (void)solver.evaluate();
-        if (i >= 3) ms[phase].push_back(msSince(start));
-      }
-    std::printf(
-        "phases %s N=%d threads=%d: evaluate (lines 1-3) %.4f ms, Riccati + expansion (4-9) %.4f ms "
-        "(medians of %d)\n",
-        arm.name.c_str(), N, threads, summarize(ms[0]).median, summarize(ms[1]).median, solves);
-  }
+  throw std::invalid_argument("--profile takes kido|kido-noLS|fddp|ddp|intro");
 }
 
 }  // namespace
