@@ -65,7 +65,7 @@ std::shared_ptr<kido::Problem> problem(const ProblemSpec& arm, const Limits& l, 
 
 int runConstrained(Options& o) {
   Experiment e(o, "constrained", 300);
-  const int states_count = o.count("states", e.quick ? 2 : 5), repeats = o.count("repeats", e.quick ? 2 : 20);
+  const int states_count = o.get("states", e.quick ? 2 : 5), repeats = o.get("repeats", e.quick ? 2 : 20);
   const ProblemSpec arm = makeArm("panda", e.robots_dir);
   o.finish();
   if (!arm.robot) throw std::invalid_argument(arm.missing);
@@ -102,8 +102,8 @@ int runConstrained(Options& o) {
   // --- every solve: its trajectory against every limit (torque and velocity at i < N, position at i <= N) --
   Checks& c = e.checks;
   double excess = INFINITY;  // by how much the unconstrained optimum exceeds the torque limits (min)
-  auto after = [&](std::size_t k, std::size_t i, Solve& s) {
-    const kido::Solution t = rows[k]->trajectory();
+  auto after = [&](const Runner& row, std::size_t k, std::size_t i, Solve& s) {
+    const kido::Solution t = row.trajectory();
     const std::size_t N = t.u.size();
     const double torque = s.extra["violation_torque"] = outside(t.u, N, -l.torque, l.torque);
     const double velocity = s.extra["violation_velocity"] = outside(t.v, N, -l.velocity, l.velocity);
@@ -138,11 +138,10 @@ int runConstrained(Options& o) {
       "unconstrained kido: by how much it exceeds the torque limits, min over the calibration states (> tol)",
       1e-2, excess, excess > 1e-2);
   const J limits =
-      J::object("torque", l.torque, "velocity", l.velocity, "unconstrained_peak_torque", l.peak_torque,
-                "gravity_peak", l.gravity_peak, "unconstrained_peak_velocity", l.peak_velocity);
-  return e.finish(J::object("benchmark", "constrained_issue4", "mode", e.mode(), "problem", arm.json(),
-                            "seed", e.seed, "limits", limits, "repeats", repeats, "max_iterations",
-                            e.max_iterations));
+      J().add("torque", l.torque, "velocity", l.velocity, "unconstrained_peak_torque", l.peak_torque,
+              "gravity_peak", l.gravity_peak, "unconstrained_peak_velocity", l.peak_velocity);
+  return e.finish(J().add("benchmark", "constrained_issue4", "mode", e.mode(), "problem", arm.json(), "seed",
+                          e.seed, "limits", limits, "repeats", repeats, "max_iterations", e.max_iterations));
 }
 
 }  // namespace bench

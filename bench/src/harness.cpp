@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
-#include <sstream>
-#include <stdexcept>
 #include <thread>
 
 namespace bench {
@@ -39,8 +37,9 @@ J::J(const std::string& s) : text("\"") {
     text += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c >= 0 && c < 32 ? ' ' : c);
   text += "\"";
 }
-J::J(const Summary& s)
-    : J(object("count", s.count, "median", s.median, "q1", s.q1, "q3", s.q3, "min", s.min, "max", s.max)) {}
+J::J(const Summary& s) {
+  add("count", s.count, "median", s.median, "q1", s.q1, "q3", s.q3, "min", s.min, "max", s.max);
+}
 std::string J::number(double x) {
   std::ostringstream o;
   o.precision(10);
@@ -92,7 +91,7 @@ Cell runCell(Cell cell, const Runners& runners, const Timing& t, Floor* floor, c
         Series& out = cell.series[k];
         if (repeat == 0) {
           classify(r);
-          if (after) after(k, s, r);
+          if (after) after(*runners[k], k, s, r);
           out.solves.push_back(r);
           out.ms.emplace_back();
         }
@@ -154,34 +153,9 @@ std::size_t Options::find(const std::string& name) {
   return i;
 }
 bool Options::flag(const std::string& name) { return find(name) < args_.size(); }
-std::string Options::text(const std::string& name, const std::string& fallback) {
-  const std::size_t i = find(name);
-  if (i >= args_.size()) return fallback;
-  if (i + 1 == args_.size()) throw std::invalid_argument("--" + name + " needs a value");
-  used_[i + 1] = true;
-  return args_[i + 1];
-}
-double Options::number(const std::string& name, double fallback) {
-  const std::string value = text(name, "");
-  return value.empty() ? fallback : std::stod(value);
-}
-std::vector<std::string> Options::list(const std::string& name, const std::string& fallback) {
-  std::vector<std::string> out;
-  std::stringstream in(text(name, fallback));
-  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
-  return out;
-}
-int Options::count(const std::string& name, int fallback) {
-  const int n = integer(name, fallback);
-  if (n < 1) throw std::invalid_argument("--" + name + " must be >= 1");
-  return n;
-}
-std::vector<int> Options::counts(const std::string& name, const std::string& fallback) {
-  std::vector<int> out;
-  for (const std::string& x : list(name, fallback)) out.push_back(std::stoi(x));
-  if (out.empty() || *std::min_element(out.begin(), out.end()) < 1)
-    throw std::invalid_argument("--" + name + " takes counts >= 1");
-  return out;
+void Options::parse(const std::string& name, const std::string& s, int& out) {
+  out = std::stoi(s);
+  if (out < 1) throw std::invalid_argument("--" + name + " takes counts >= 1");
 }
 void Options::finish() const {
   for (std::size_t i = 0; i < args_.size(); ++i)
@@ -189,29 +163,32 @@ void Options::finish() const {
 }
 
 Experiment::Experiment(Options& o, const std::string& name, int default_iterations) {
-  quick = o.flag("quick"), seed = o.integer("seed", 20210530);
-  max_iterations = o.count("max-iterations", default_iterations);
-  robots_dir = o.text("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR);
+  quick = o.flag("quick"), seed = o.get("seed", 20210530u);
+  max_iterations = o.get("max-iterations", default_iterations);
+  robots_dir = o.get<std::string>("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR);
   json =
-      o.text("json", std::string(KIDO_BENCH_OUT_DIR) + "/bench_" + name + (quick ? "_quick" : "") + ".json");
+      o.get("json", std::string(KIDO_BENCH_OUT_DIR) + "/bench_" + name + (quick ? "_quick" : "") + ".json");
 }
 
 void Experiment::readTiming(Options& o, int repeats) {
   Timing& t = timing;
-  t.max_repeats = o.count("repeats", quick ? 1 : repeats);
-  t.min_repeats = std::min(o.count("min-repeats", 3), t.max_repeats);
-  t.budget_s = o.number("budget", 8), t.warmup = !quick, t.floor_batches = quick ? 2 : 5;
+  t.max_repeats = o.get("repeats", quick ? 1 : repeats);
+  t.min_repeats = std::min(o.get("min-repeats", 3), t.max_repeats);
+  t.budget_s = o.get("budget", 8.0), t.warmup = !quick, t.floor_batches = quick ? 2 : 5;
 }
 
-const Cell& Experiment::timedCell(Cell cell, const Runners& runners, const pinocchio::Model& model,
-                                  const AfterSolve& after) {
-  Floor floor(model, seed + 4);
-  cells.push_back(runCell(std::move(cell), runners, timing, &floor, after));
-  const int threads = cells.back().threads;
-  for (const auto& r : runners)
-    checks.add("every solver runs the requested thread count (|difference|)", 0,
-               std::abs(r->threads - threads), r->threads == threads);
-  return cells.back();
+void Experiment::grid(const std::string& name, const pinocchio::Model& model,
+                      const std::vector<State>& states,
+                      const std::function<Runners(int N, int threads)>& make, const AfterSolve& after) {
+  for (int N : horizons)
+    for (int t : threads) {
+      const Runners runners = make(N, t);
+      Floor floor(model, seed + 4);
+      cells.push_back(runCell({name, model.nv, N, t, states}, runners, timing, &floor, after));
+      for (const auto& r : runners)
+        checks.add("every solver runs the requested thread count (|difference|)", 0, std::abs(r->threads - t),
+                   r->threads == t);
+    }
 }
 
 }  // namespace bench

@@ -6,6 +6,8 @@
 #include <functional>
 #include <kido/kido.hpp>
 #include <map>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -24,7 +26,7 @@ struct Summary {  ///< median, quartiles, range (linear interpolation between or
 Summary summarize(std::vector<double> values);
 
 /// A JSON value, rendered as it is built: numbers (non-finite: null), strings, booleans, arrays of anything
-/// convertible, objects J::object("key", value, "key", value, ...).
+/// convertible, objects J().add("key", value, "key", value, ...).
 struct J {
   std::string text = "{}";
   J() = default;  ///< an empty object
@@ -39,10 +41,6 @@ struct J {
   J(const std::vector<T>& v) : text("[") {
     for (std::size_t i = 0; i < v.size(); ++i) text += (i ? ", " : "") + J(v[i]).text;
     text += "]";
-  }
-  template <class... KeyValues>
-  static J object(const KeyValues&... members) {
-    return J().add(members...);
   }
   J& add() { return *this; }
   template <class V, class... Rest>
@@ -121,7 +119,7 @@ struct Cell {
 };
 using Runners = std::vector<std::unique_ptr<Runner>>;
 /// Called after every recorded solve (the first repeat), before the next solve: checks read its trajectory.
-using AfterSolve = std::function<void(std::size_t runner, std::size_t state, Solve& solve)>;
+using AfterSolve = std::function<void(const Runner& runner, std::size_t k, std::size_t state, Solve& solve)>;
 /// For each repeat, for each state, every runner in turn; the floor (if any) sampled before each repeat; then
 /// printCell: a line per runner (outcomes, iterations and solve times when converged, the extras' maxima).
 Cell runCell(Cell cell, const Runners& runners, const Timing& timing, Floor* floor = nullptr,
@@ -149,20 +147,35 @@ class Checks {
   std::vector<Check> list;
 };
 
-/// The command line: --name value pairs and --flags; finish() rejects what no experiment read.
+/// The command line: --flags and --name value pairs; finish() rejects what no experiment read.
 class Options {
  public:
   Options(int argc, char** argv) : args_(argv + 1, argv + argc), used_(args_.size(), false) {}
   bool flag(const std::string& name);
-  std::string text(const std::string& name, const std::string& fallback);
-  double number(const std::string& name, double fallback);
-  int integer(const std::string& name, int fallback) { return static_cast<int>(number(name, fallback)); }
-  int count(const std::string& name, int fallback);                                     ///< an integer >= 1
-  std::vector<std::string> list(const std::string& name, const std::string& fallback);  ///< comma-separated
-  std::vector<int> counts(const std::string& name, const std::string& fallback);        ///< of counts
+  /// --name's value, else `fallback`: a string, a number (int: a count >= 1) or a comma-separated list.
+  template <class T>
+  T get(const std::string& name, const T& fallback) {
+    const std::size_t i = find(name);
+    if (i >= args_.size()) return fallback;
+    if (i + 1 == args_.size()) throw std::invalid_argument("--" + name + " needs a value");
+    used_[i + 1] = true;
+    T out{};
+    parse(name, args_[i + 1], out);
+    return out;
+  }
   void finish() const;
 
  private:
+  static void parse(const std::string&, const std::string& s, std::string& out) { out = s; }
+  static void parse(const std::string&, const std::string& s, double& out) { out = std::stod(s); }
+  static void parse(const std::string&, const std::string& s, unsigned& out) { out = std::stoul(s); }
+  static void parse(const std::string& name, const std::string& s, int& out);
+  template <class T>
+  static void parse(const std::string& name, const std::string& s, std::vector<T>& out) {
+    std::stringstream in(s);
+    for (std::string item; std::getline(in, item, ',');) parse(name, item, out.emplace_back());
+    if (out.empty()) throw std::invalid_argument("--" + name + " needs a value");
+  }
   std::size_t find(const std::string& name);  ///< the index of --name (marked read), or the size
   std::vector<std::string> args_;
   std::vector<bool> used_;
@@ -180,9 +193,10 @@ struct Experiment {
   /// `timing` from --repeats (default `repeats`; quick: 1), --min-repeats 3 and --budget 8 (s per cell); a
   /// warm-up solve of every runner and 5 floor batches per repeat (quick: none, 2).
   void readTiming(Options& o, int repeats);
-  /// A cell with the dynamics floor of `model`; then the check that every runner ran the cell's threads.
-  const Cell& timedCell(Cell cell, const Runners& runners, const pinocchio::Model& model,
-                        const AfterSolve& after = {});
+  /// The cells `horizons` x `threads` of `name` from `states`, each of make(N, threads)'s runners with the
+  /// dynamics floor of `model`; then the check that every runner ran the cell's threads.
+  void grid(const std::string& name, const pinocchio::Model& model, const std::vector<State>& states,
+            const std::function<Runners(int N, int threads)>& make, const AfterSolve& after = {});
   /// Prints the checks and writes the JSON: `fields`, machine, versions, cells, checks. The exit status: 0,
   /// 1 if a check failed, 2 if the file cannot be written.
   int finish(J fields) const;
@@ -191,6 +205,7 @@ struct Experiment {
   unsigned seed = 0;
   int max_iterations = 0;
   std::string robots_dir, json, load_start = loadAverage();
+  std::vector<int> horizons, threads;  ///< grid()'s cells
   Timing timing;
   Checks checks;
   std::vector<Cell> cells;

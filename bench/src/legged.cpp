@@ -36,9 +36,9 @@ ProblemSpec makeLegged(const std::string& robots_dir) {
 
 int runLegged(Options& o) {
   Experiment e(o, "legged", 300);
-  const std::vector<int> horizons = o.counts("horizons", e.quick ? "20" : "20,50"),
-                         threads = o.counts("threads", e.quick ? "1" : "1,2");
-  const int states_count = o.count("states", e.quick ? 1 : 5);
+  e.horizons = o.get("horizons", e.quick ? std::vector<int>{20} : std::vector<int>{20, 50});
+  e.threads = o.get("threads", e.quick ? std::vector<int>{1} : std::vector<int>{1, 2});
+  const int states_count = o.get("states", e.quick ? 1 : 5);
   e.readTiming(o, 20);
   const ProblemSpec l = makeLegged(e.robots_dir);
   o.finish();
@@ -49,25 +49,25 @@ int runLegged(Options& o) {
   std::vector<State> states;  // the standing pose, random initial velocities
   Random random(e.seed);
   for (int k = 0; k < states_count; ++k) states.push_back({l.q_contact, random.uniform(l.robot->nv(), 0.2)});
-  for (int N : horizons)
-    for (int t : threads) {
-      kido::SolverOptions options;
-      options.max_iterations = e.max_iterations, options.threads = t;
-      Runners runners;
-      runners.push_back(std::make_unique<KidoRunner>("kido", kidoProblem(l, N), options));
-      runners.push_back(makeCroc("FDDP-contact-fwddyn", CrocMethod::FDDP, {&l, N, t, e.max_iterations}));
-      runners.push_back(makeCroc("Intro-contact-invdyn", CrocMethod::Intro, {&l, N, t, e.max_iterations}));
-      auto after = [&](std::size_t k, std::size_t, Solve& s) {
-        if (k > 0) return;
-        double passive = 0;
-        for (const VectorXd& u : runners[0]->trajectory().u) passive = std::max(passive, u.head<6>().norm());
-        e.checks.require("kido: converged, KKT error <= 1e-8 (1 = a miss)", s.converged);
-        e.checks.atMost("kido: torques on the free-flyer, |u_base| max over stages", 1e-8, passive);
-      };
-      e.timedCell({"anymal", l.robot->nv(), N, t, states}, runners, l.robot->model(), after);
-    }
-  const J settings = J::object("T", 1.0, "horizons", horizons, "threads", threads, "q_ref", l.q_ref);
-  return e.finish(J::object("benchmark", "legged_fig3", "mode", e.mode(), "settings", settings));
+  auto solvers = [&](int N, int t) {
+    kido::SolverOptions options;
+    options.max_iterations = e.max_iterations, options.threads = t;
+    Runners out;
+    out.push_back(std::make_unique<KidoRunner>("kido", kidoProblem(l, N), options));
+    out.push_back(makeCroc("FDDP-contact-fwddyn", CrocMethod::FDDP, {&l, N, t, e.max_iterations}));
+    out.push_back(makeCroc("Intro-contact-invdyn", CrocMethod::Intro, {&l, N, t, e.max_iterations}));
+    return out;
+  };
+  auto after = [&](const Runner& kido, std::size_t k, std::size_t, Solve& s) {
+    if (k > 0) return;
+    double passive = 0;
+    for (const VectorXd& u : kido.trajectory().u) passive = std::max(passive, u.head<6>().norm());
+    e.checks.require("kido: converged, KKT error <= 1e-8 (1 = a miss)", s.converged);
+    e.checks.atMost("kido: torques on the free-flyer, |u_base| max over stages", 1e-8, passive);
+  };
+  e.grid("anymal", l.robot->model(), states, solvers, after);
+  const J settings = J().add("T", 1.0, "horizons", e.horizons, "threads", e.threads, "q_ref", l.q_ref);
+  return e.finish(J().add("benchmark", "legged_fig3", "mode", e.mode(), "settings", settings));
 }
 
 }  // namespace bench

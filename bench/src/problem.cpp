@@ -54,8 +54,8 @@ ProblemSpec makeArm(const std::string& name, const std::string& robots_dir, cons
 }
 
 J ProblemSpec::json() const {
-  return J::object("name", name, "urdf", urdf, "locked_joints", locked_joints, "nq", robot->nq(), "nv",
-                   robot->nv(), "joint_names", robot->jointNames(), "q_ref", q_ref, "u_ref", u_ref);
+  return J().add("name", name, "urdf", urdf, "locked_joints", locked_joints, "nq", robot->nq(), "nv",
+                 robot->nv(), "joint_names", robot->jointNames(), "q_ref", q_ref, "u_ref", u_ref);
 }
 
 std::shared_ptr<kido::Problem> kidoProblem(const ProblemSpec& s, int num_stages) {

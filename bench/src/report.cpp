@@ -45,14 +45,14 @@ J seriesJson(const Series& s) {
       measure.push_back(i.measure), cost.push_back(i.cost), ms.push_back(i.time_ms);
     J extra;
     for (const auto& [key, x] : r.extra) extra.add(key, x);
-    solves.push_back(J::object("iterations", r.iterations, "cost", r.cost, "converged", r.converged, "stop",
-                               r.stop, "initial_cost", r.initial_cost, "status", r.status, "outcome",
-                               r.outcome, "reason", r.reason, "times_ms", s.ms[k], "extra", extra, "history",
-                               J::object("measure", measure, "cost", cost, "time_ms", ms)));
+    solves.push_back(J().add("iterations", r.iterations, "cost", r.cost, "converged", r.converged, "stop",
+                             r.stop, "initial_cost", r.initial_cost, "status", r.status, "outcome", r.outcome,
+                             "reason", r.reason, "times_ms", s.ms[k], "extra", extra, "history",
+                             J().add("measure", measure, "cost", cost, "time_ms", ms)));
   }
-  return J::object("solver", s.name, "tolerance", s.tolerance, "solve_ms", s.summary(false), "iter_ms",
-                   s.summary(true), "converged_solve_ms", s.summary(false, true), "deterministic",
-                   s.deterministic, "solves", solves);
+  return J().add("solver", s.name, "tolerance", s.tolerance, "solve_ms", s.summary(false), "iter_ms",
+                 s.summary(true), "converged_solve_ms", s.summary(false, true), "deterministic",
+                 s.deterministic, "solves", solves);
 }
 
 J machine() {
@@ -60,16 +60,16 @@ J machine() {
   std::string cpu = "unknown";
   for (std::string line; std::getline(in, line);)
     if (line.rfind("model name", 0) == 0) cpu = line.substr(line.find(':') + 2);
-  return J::object("cpu", cpu, "logical_cpus", std::thread::hardware_concurrency());
+  return J().add("cpu", cpu, "logical_cpus", std::thread::hardware_concurrency());
 }
 
 J versions() {
   const char* source = std::getenv("KIDO_BENCH_SOURCE");  // bench/run.sh: git describe --dirty of the core
-  return J::object("kido", KIDO_BENCH_KIDO_VERSION, "kido_source",
-                   source ? source : "unknown (not bench/run.sh)", "pinocchio", PINOCCHIO_VERSION,
-                   "crocoddyl", CROCODDYL_VERSION, "compiler", __VERSION__, "build_flags",
-                   std::string(KIDO_BENCH_BUILD_FLAGS) + "; kido SIMD " + kido::simdInstructionSet(),
-                   "eigen_nb_threads", Eigen::nbThreads());
+  return J().add("kido", KIDO_BENCH_KIDO_VERSION, "kido_source",
+                 source ? source : "unknown (not bench/run.sh)", "pinocchio", PINOCCHIO_VERSION, "crocoddyl",
+                 CROCODDYL_VERSION, "compiler", __VERSION__, "build_flags",
+                 std::string(KIDO_BENCH_BUILD_FLAGS) + "; kido SIMD " + kido::simdInstructionSet(),
+                 "eigen_nb_threads", Eigen::nbThreads());
 }
 
 }  // namespace
@@ -91,16 +91,15 @@ int Experiment::finish(J fields) const {
   std::vector<J> out, checked;
   for (const Checks::Check& c : checks.list)
     checked.push_back(
-        J::object("name", c.name, "worst", c.worst, "tolerance", c.tolerance, "ok", c.ok, "notes", c.notes));
+        J().add("name", c.name, "worst", c.worst, "tolerance", c.tolerance, "ok", c.ok, "notes", c.notes));
   for (const Cell& c : cells) {
     std::vector<J> states, series;
-    for (const State& s : c.states) states.push_back(J::object("q0", s.q0, "v0", s.v0));
+    for (const State& s : c.states) states.push_back(J().add("q0", s.q0, "v0", s.v0));
     for (const Series& s : c.series) series.push_back(seriesJson(s));
-    out.push_back(J::object("case", c.name, "nv", c.nv, "N", c.N, "threads", c.threads, "repeats", c.repeats,
-                            "floor_ms", c.floor_ms, "floor_rnea_us", c.floor_rnea,
-                            "floor_rnea_derivatives_us", c.floor_derivatives, "load_average_start",
-                            c.load_start, "load_average_end", c.load_end, "initial_states", states, "solvers",
-                            series));
+    out.push_back(J().add("case", c.name, "nv", c.nv, "N", c.N, "threads", c.threads, "repeats", c.repeats,
+                          "floor_ms", c.floor_ms, "floor_rnea_us", c.floor_rnea, "floor_rnea_derivatives_us",
+                          c.floor_derivatives, "load_average_start", c.load_start, "load_average_end",
+                          c.load_end, "initial_states", states, "solvers", series));
   }
   fields.add("machine", machine().add("load_average_start", load_start, "load_average_end", loadAverage()),
              "versions", versions(), "cells", out, "checks", checked, "all_ok", ok);

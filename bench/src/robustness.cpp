@@ -8,8 +8,8 @@ namespace bench {
 
 int runRobustness(Options& o) {
   Experiment e(o, "robustness", 300);
-  const int trials = o.count("trials", e.quick ? 5 : 200);
-  const ProblemSpec arm = makeArm("panda", e.robots_dir, "", o.text("urdf", ""));
+  const int trials = o.get("trials", e.quick ? 5 : 200);
+  const ProblemSpec arm = makeArm("panda", e.robots_dir, "", o.get<std::string>("urdf", ""));
   o.finish();
   if (!arm.robot) throw std::invalid_argument(arm.missing + "; or pass --urdf path/to/panda.urdf");
 
@@ -43,7 +43,7 @@ int runRobustness(Options& o) {
     const double rel = std::abs(croc - kido) / std::max(std::abs(kido), 1e-300);
     checks.atMost("crocoddyl's cost vs kido's at the same trajectory (relative)", 1e-12, rel);
   };
-  auto after = [&](std::size_t k, std::size_t t, Solve& s) {
+  auto after = [&](const Runner& solver, std::size_t k, std::size_t t, Solve& s) {
     if (k >= kido_count) {
       const double stop = s.extra.at("stop_definition_mismatch");
       return checks.atMost("crocoddyl get_stop() vs |d_0 + d_1/2| from get_d() (relative)", 1e-12, stop);
@@ -51,7 +51,7 @@ int runRobustness(Options& o) {
     if (!s.converged) return;
     const double kkt = std::max(s.stop, s.history.back().measure);
     checks.atMost("converged kido trials: final KKT error", 1e-8, kkt);
-    const kido::Solution solution = solvers[k]->trajectory();
+    const kido::Solution solution = solver.trajectory();
     const Replay r = replay(arm.robot->model(), solution, kkt);
     s.extra["rollout_drift"] = r.rollout, s.extra["one_step_defect"] = r.one_step;
     checks.atMost("converged kido trials: aba explicit-Euler one-step defect / its bound from the KKT error",
@@ -70,8 +70,8 @@ int runRobustness(Options& o) {
   };
   e.timing.warmup = false;
   e.cells = {runCell({"panda", 7, 50, 1, states}, solvers, e.timing, nullptr, after)};
-  return e.finish(J::object("benchmark", "robustness_fig2", "mode", e.mode(), "problem", arm.json(), "seed",
-                            e.seed, "trials", trials, "max_iterations", e.max_iterations));  // BENCHMARKS.md
+  return e.finish(J().add("benchmark", "robustness_fig2", "mode", e.mode(), "problem", arm.json(), "seed",
+                          e.seed, "trials", trials, "max_iterations", e.max_iterations));  // BENCHMARKS.md
 }
 
 }  // namespace bench

@@ -1,7 +1,8 @@
 // The Fig. 1 speed sweep (issue 3): kido (with and without line search) against crocoddyl 3.2.1's FDDP, DDP
 // and Intro (its inverse-dynamics formulation) on fixed-base robots of 7, 14 and 32 DOF, N = 50/100, 1/2
 // threads, each cell with its dynamics floor; correctness checks per robot and over the cells; --profile.
-#include <cctype>
+#include <strings.h>
+
 #include <cstdio>
 
 #include "problem.hpp"
@@ -13,17 +14,17 @@ namespace {
 /// The experiment: which robots, sizes and thread counts, how many states and repeats.
 struct Sweep : Experiment {
   explicit Sweep(Options& o) : Experiment(o, "sweep", 100) {
-    robots = o.list("robots", "panda,iiwa,baxter,talos");
-    const bool horizons_given = !o.text("horizons", "").empty();  // else quick mode's cells: N = 50 only
-    check_horizons = o.counts("horizons", "50,100");
+    robots = o.get("robots", std::vector<std::string>{"panda", "iiwa", "baxter", "talos"});
+    const bool horizons_given = o.flag("horizons");  // else quick mode's cells: N = 50 only
+    check_horizons = o.get("horizons", std::vector<int>{50, 100});
     horizons = quick && !horizons_given ? std::vector<int>{50} : check_horizons;
-    threads = o.counts("threads", "1,2");
-    states = o.count("states", quick ? 1 : 5);  // initial states per robot
-    v_scale = o.number("v-scale", 10);          // v0 uniform in [-10, 10], as in the paper
+    threads = o.get("threads", std::vector<int>{1, 2});
+    states = o.get("states", quick ? 1 : 5);  // initial states per robot
+    v_scale = o.get("v-scale", 10.0);         // v0 uniform in [-10, 10], as in the paper
     readTiming(o, 30);
   }
   std::vector<std::string> robots;
-  std::vector<int> horizons, check_horizons, threads;
+  std::vector<int> check_horizons;
   int states;
   double v_scale;
 };
@@ -103,17 +104,13 @@ void checkCell(const Cell& c, Checks& checks) {
     }
 }
 
-/// A solver's name for --profile, any case: kido, kido-nols, fddp, ddp, intro (Intro-invdyn).
-std::string profileKey(std::string name) {
-  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return name.rfind("intro", 0) == 0 ? "intro" : name;
-}
-
-/// --profile SOLVER: only that solver's solves (1 thread) on the first robot, for perf/callgrind.
+/// --profile SOLVER (any case; intro: Intro-invdyn): only that solver's solves (1 thread) on the first robot,
+/// for perf/callgrind.
 void profile(const ProblemSpec& arm, const Sweep& s, const std::string& which, int N, int solves) {
   const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
   for (auto& runner : bench::solvers(arm, N, 1, s.max_iterations)) {
-    if (profileKey(runner->name) != profileKey(which)) continue;
+    auto intro = [](const std::string& name) { return strncasecmp(name.c_str(), "intro", 5) == 0; };
+    if (strcasecmp(runner->name.c_str(), which.c_str()) && !(intro(runner->name) && intro(which))) continue;
     long iterations = 0;
     const auto start = Clock::now();
     for (int i = 0; i < solves; ++i) iterations += runner->solve(states[i % states.size()]).iterations;
@@ -128,8 +125,8 @@ void profile(const ProblemSpec& arm, const Sweep& s, const std::string& which, i
 
 int runSweep(Options& o) {
   Sweep s(o);
-  const std::string which = o.text("profile", ""), iiwa = o.text("iiwa-urdf", "");
-  const int profile_N = o.count("profile-N", 50), profile_solves = o.count("profile-solves", 200);
+  const std::string which = o.get<std::string>("profile", ""), iiwa = o.get<std::string>("iiwa-urdf", "");
+  const int profile_N = o.get("profile-N", 50), profile_solves = o.get("profile-solves", 200);
   o.finish();
   std::vector<ProblemSpec> arms;
   std::vector<std::string> skipped;
@@ -150,20 +147,18 @@ int runSweep(Options& o) {
     const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
     checkArm(arm, s, states.front(), &arm == &arms.front());
     cases.push_back(arm.json());
-    for (int N : s.horizons)
-      for (int threads : s.threads) {
-        const Cell cell{arm.name, arm.robot->nv(), N, threads, states};
-        checkCell(s.timedCell(cell, solvers(arm, N, threads, s.max_iterations), arm.robot->model()),
-                  s.checks);
-      }
+    const std::size_t first = s.cells.size();
+    s.grid(arm.name, arm.robot->model(), states,
+           [&](int N, int t) { return solvers(arm, N, t, s.max_iterations); });
+    for (std::size_t c = first; c < s.cells.size(); ++c) checkCell(s.cells[c], s.checks);
   }
   const Timing& t = s.timing;
   const J settings =
-      J::object("T", 1.0, "horizons", s.horizons, "threads", s.threads, "states", s.states, "v_scale",
-                s.v_scale, "seed", s.seed, "max_iterations", s.max_iterations, "repeats",
-                std::vector<int>{t.min_repeats, t.max_repeats}, "budget_s", t.budget_s);
-  return s.finish(J::object("benchmark", "sweep_fig1", "mode", s.mode(), "settings", settings, "skipped",
-                            skipped, "cases", cases));
+      J().add("T", 1.0, "horizons", s.horizons, "threads", s.threads, "states", s.states, "v_scale",
+              s.v_scale, "seed", s.seed, "max_iterations", s.max_iterations, "repeats",
+              std::vector<int>{t.min_repeats, t.max_repeats}, "budget_s", t.budget_s);
+  return s.finish(J().add("benchmark", "sweep_fig1", "mode", s.mode(), "settings", settings, "skipped",
+                          skipped, "cases", cases));
 }
 
 }  // namespace bench
