@@ -83,19 +83,22 @@ def sweep_bars(data, threads, out):
     save(fig, out)
 
 
-def sweep_table(data):  # and the goals
-    header = "robot|nv|N|thr|reps|kido iter ms, median [IQR] (min–max)|kido-noLS|FDDP|DDP|Intro|floor|"
-    header += "kido/FDDP|kido/floor|kido iters|kido solve ms|FDDP iters|FDDP solve ms|load"
+def cell_table(data):  # the sweep's and ANYmal's, a column per solver; the sweep's goals
+    names = [s["solver"] for s in data["cells"][0]["solvers"]]
+    against = [n for n in names if not n.startswith("kido")] + ["floor"]
+    header = "robot|nv|N|thr|reps|kido iter ms, median [IQR] (min–max); iters; solve ms".split("|")
+    header += [f"{n} iter ms; iters; solve ms" for n in names[1:]] + ["floor"]
+    header += [f"kido/{n}" for n in against] + ["load"]
     rows = []
     for c in data["cells"]:
-        k, f = solver(c, "kido"), solver(c, "FDDP")
-        spread = (IQR + " ({min:.3f}–{max:.3f})").format(**k["iter_ms"])
-        others = [f"{it_ms(c, s):.3f}" for s in ("kido-noLS", "FDDP", "DDP", "Intro-invdyn", "floor")]
-        ratios = [ratio(it_ms(c, "kido") / it_ms(c, s)) for s in ("FDDP", "floor")]
-        solves = [x for s in (k, f) for x in (iters(s), f"{s['solve_ms']['median']:.1f}")]
-        head = [c["case"], c["nv"], c["N"], c["threads"], c["repeats"], spread]
-        rows.append(head + others + ratios + solves + [c["load_average_start"].split()[0]])
-    return table(header.split("|"), rows) + "\n\n" + sweep_goals(data)
+        times = [(IQR + " ({min:.3f}–{max:.3f})").format(**solver(c, "kido")["iter_ms"])]
+        times += [f"{it_ms(c, n):.3f}" for n in names[1:]]
+        times = [f"{t}; {iters(s)}; {s['solve_ms']['median']:.1f}" for t, s in zip(times, c["solvers"])]
+        ratios = [ratio(it_ms(c, "kido") / it_ms(c, n)) for n in against]
+        head = [c["case"], c["nv"], c["N"], c["threads"], c["repeats"]]
+        rows.append(head + times + [f"{c['floor_ms']:.3f}"] + ratios + [c["load_average_start"].split()[0]])
+    goals = "\n\n" + sweep_goals(data) if data["benchmark"].startswith("sweep") else ""
+    return table(header, rows) + goals
 
 
 def sweep_goals(data):
@@ -156,20 +159,6 @@ def constrained_table(data):
     return "per state: iterations / final cost\n\n" + table(["state", *by, *extra.split("|")], lines)
 
 
-def legged_table(data):
-    header = "N|thr|reps|kido iter ms, median [IQR]|FDDP|Intro|floor|kido/FDDP|kido/Intro|"
-    header += "kido iters|FDDP iters|Intro iters|kido solve ms|FDDP solve ms|Intro solve ms"
-    rows = []
-    for c in data["cells"]:
-        k, f, i = c["solvers"]
-        times = [f"{s['iter_ms']['median']:.3f}" for s in (f, i)] + [f"{c['floor_ms']:.3f}"]
-        ratios = [ratio(k["iter_ms"]["median"] / s["iter_ms"]["median"]) for s in (f, i)]
-        solves = [iters(s) for s in (k, f, i)] + [f"{s['solve_ms']['median']:.1f}" for s in (k, f, i)]
-        head = [c["N"], c["threads"], c["repeats"], IQR.format(**k["iter_ms"])]
-        rows.append(head + times + ratios + solves)
-    return table(header.split("|"), rows)
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("json", type=Path)
@@ -185,7 +174,7 @@ def main():
             sweep_bars(data, threads, f"{prefix}_threads{threads}.png")
     if kind == "robustness":
         robustness_plot(data, f"{prefix}.png")
-    tables = {"sweep": sweep_table, "constrained": constrained_table, "legged": legged_table}
+    tables = {"sweep": cell_table, "constrained": constrained_table, "legged": cell_table}
     if args.table and kind in tables:
         print(tables[kind](data))
 
