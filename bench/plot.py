@@ -36,17 +36,6 @@ def it_ms(cell, name):
     return cell["floor_ms"] if name == "floor" else solver(cell, name)["iter_ms"]["median"]
 
 
-def iters(s):  # min–max over the states
-    return f"{min(col(s, 'iterations'))}–{max(col(s, 'iterations'))}"
-
-
-def ratio(x):
-    return f"**{x:.2f}×**"
-
-
-IQR = "{median:.3f} [{q1:.3f}–{q3:.3f}]"
-
-
 def table(header, rows):
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     return "\n".join(lines + ["| " + " | ".join(str(x) for x in row) + " |" for row in rows])
@@ -91,10 +80,12 @@ def cell_table(data):  # the sweep's and ANYmal's, a column per solver; the swee
     header += [f"kido/{n}" for n in against] + ["load"]
     rows = []
     for c in data["cells"]:
-        times = [(IQR + " ({min:.3f}–{max:.3f})").format(**solver(c, "kido")["iter_ms"])]
-        times += [f"{it_ms(c, n):.3f}" for n in names[1:]]
-        times = [f"{t}; {iters(s)}; {s['solve_ms']['median']:.1f}" for t, s in zip(times, c["solvers"])]
-        ratios = [ratio(it_ms(c, "kido") / it_ms(c, n)) for n in against]
+        kido = "{median:.3f} [{q1:.3f}–{q3:.3f}] ({min:.3f}–{max:.3f})".format(**c["solvers"][0]["iter_ms"])
+        times = [kido] + [f"{it_ms(c, n):.3f}" for n in names[1:]]
+        for k, s in enumerate(c["solvers"]):  # iterations: min–max over the states
+            its = col(s, "iterations")
+            times[k] += f"; {min(its)}–{max(its)}; {s['solve_ms']['median']:.1f}"
+        ratios = [f"**{it_ms(c, 'kido') / it_ms(c, n):.2f}×**" for n in against]
         head = [c["case"], c["nv"], c["N"], c["threads"], c["repeats"]]
         rows.append(head + times + [f"{c['floor_ms']:.3f}"] + ratios + [c["load_average_start"].split()[0]])
     goals = "\n\n" + sweep_goals(data) if data["benchmark"].startswith("sweep") else ""

@@ -49,18 +49,6 @@ Limits calibrate(const ProblemSpec& arm, unsigned seed) {
   return l;
 }
 
-std::shared_ptr<kido::Problem> problem(const ProblemSpec& arm, const Limits& l, Limited limited) {
-  const kido::Robot& robot = *arm.robot;
-  auto p = kidoProblem(arm, 50);
-  if (limited != None)
-    p->addRunningConstraint(std::make_shared<kido::TorqueLimits>(robot, -l.torque, l.torque));
-  if (limited != All) return p;
-  p->addRunningConstraint(std::make_shared<kido::VelocityLimits>(robot, -l.velocity, l.velocity));
-  p->addRunningConstraint(std::make_shared<kido::PositionLimits>(robot));
-  p->addTerminalConstraint(std::make_shared<kido::PositionLimits>(robot));
-  return p;
-}
-
 }  // namespace
 
 int runConstrained(Options& o) {
@@ -83,9 +71,18 @@ int runConstrained(Options& o) {
   Runners rows;
   std::vector<Limited> limited;  // per row
   auto kido = [&](const char* name, Limited which) {
+    const kido::Robot& robot = *arm.robot;
+    auto p = kidoProblem(arm, 50);
+    if (which != None)
+      p->addRunningConstraint(std::make_shared<kido::TorqueLimits>(robot, -l.torque, l.torque));
+    if (which == All) {
+      p->addRunningConstraint(std::make_shared<kido::VelocityLimits>(robot, -l.velocity, l.velocity));
+      p->addRunningConstraint(std::make_shared<kido::PositionLimits>(robot));
+      p->addTerminalConstraint(std::make_shared<kido::PositionLimits>(robot));
+    }
     kido::SolverOptions options;
     options.kkt_tolerance = 1e-8, options.max_iterations = e.max_iterations, options.threads = 1;
-    rows.push_back(std::make_unique<KidoRunner>(name, problem(arm, l, which), options));
+    rows.push_back(std::make_unique<KidoRunner>(name, p, options));
     limited.push_back(which);
   };
   auto box = [&](const char* name, double th_stop) {

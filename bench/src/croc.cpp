@@ -1,8 +1,8 @@
 // crocoddyl's side of every experiment. Only crocoddyl's public C++ API is used.
+// (The action models' headers bring CostModelSum, ContactModelMultiple and StateMultibody, which they take.)
 #include <cmath>
 #include <crocoddyl/core/activations/quadratic-barrier.hpp>
 #include <crocoddyl/core/activations/weighted-quadratic.hpp>
-#include <crocoddyl/core/costs/cost-sum.hpp>
 #include <crocoddyl/core/costs/residual.hpp>
 #include <crocoddyl/core/integrator/euler.hpp>
 #include <crocoddyl/core/optctrl/shooting.hpp>
@@ -18,11 +18,9 @@
 #include <crocoddyl/multibody/actuations/floating-base.hpp>
 #include <crocoddyl/multibody/actuations/full.hpp>
 #include <crocoddyl/multibody/contacts/contact-3d.hpp>
-#include <crocoddyl/multibody/contacts/multiple-contacts.hpp>
 #include <crocoddyl/multibody/residuals/contact-force.hpp>
 #include <crocoddyl/multibody/residuals/contact-friction-cone.hpp>
 #include <crocoddyl/multibody/residuals/state.hpp>
-#include <crocoddyl/multibody/states/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 

@@ -35,26 +35,6 @@ void printCell(const Cell& c) {
 
 namespace {
 
-/// Per solver: the times' order statistics and, per state, what its first repeat gave.
-J seriesJson(const Series& s) {
-  std::vector<J> solves;
-  for (std::size_t k = 0; k < s.solves.size(); ++k) {
-    const Solve& r = s.solves[k];
-    std::vector<double> measure, cost, ms;
-    for (const Iterate& i : r.history)
-      measure.push_back(i.measure), cost.push_back(i.cost), ms.push_back(i.time_ms);
-    J extra;
-    for (const auto& [key, x] : r.extra) extra.add(key, x);
-    solves.push_back(J().add("iterations", r.iterations, "cost", r.cost, "converged", r.converged, "stop",
-                             r.stop, "initial_cost", r.initial_cost, "status", r.status, "outcome", r.outcome,
-                             "reason", r.reason, "times_ms", s.ms[k], "extra", extra, "history",
-                             J().add("measure", measure, "cost", cost, "time_ms", ms)));
-  }
-  return J().add("solver", s.name, "tolerance", s.tolerance, "solve_ms", s.summary(false), "iter_ms",
-                 s.summary(true), "converged_solve_ms", s.summary(false, true), "deterministic",
-                 s.deterministic, "solves", solves);
-}
-
 J machine() {
   std::ifstream in("/proc/cpuinfo");
   std::string cpu = "unknown";
@@ -95,7 +75,24 @@ int Experiment::finish(J fields) const {
   for (const Cell& c : cells) {
     std::vector<J> states, series;
     for (const State& s : c.states) states.push_back(J().add("q0", s.q0, "v0", s.v0));
-    for (const Series& s : c.series) series.push_back(seriesJson(s));
+    for (const Series& s : c.series) {  // the times' order statistics and, per state, its first repeat
+      std::vector<J> solves;
+      for (std::size_t k = 0; k < s.solves.size(); ++k) {
+        const Solve& r = s.solves[k];
+        std::vector<double> measure, cost, ms;
+        for (const Iterate& i : r.history)
+          measure.push_back(i.measure), cost.push_back(i.cost), ms.push_back(i.time_ms);
+        J extra;
+        for (const auto& [key, x] : r.extra) extra.add(key, x);
+        solves.push_back(J().add("iterations", r.iterations, "cost", r.cost, "converged", r.converged, "stop",
+                                 r.stop, "initial_cost", r.initial_cost, "status", r.status, "outcome",
+                                 r.outcome, "reason", r.reason, "times_ms", s.ms[k], "extra", extra,
+                                 "history", J().add("measure", measure, "cost", cost, "time_ms", ms)));
+      }
+      series.push_back(J().add("solver", s.name, "tolerance", s.tolerance, "solve_ms", s.summary(false),
+                               "iter_ms", s.summary(true), "converged_solve_ms", s.summary(false, true),
+                               "deterministic", s.deterministic, "solves", solves));
+    }
     out.push_back(J().add("case", c.name, "nv", c.nv, "N", c.N, "threads", c.threads, "repeats", c.repeats,
                           "floor_ms", c.floor_ms, "floor_rnea_us", c.floor_rnea, "floor_rnea_derivatives_us",
                           c.floor_derivatives, "load_average_start", c.load_start, "load_average_end",
