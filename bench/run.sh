@@ -16,10 +16,8 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${KIDO_VENV:-$ROOT/.venv}"
 BUILD="${KIDO_BENCH_BUILD_DIR:-$ROOT/build/bench}"
 CMEEL_PREFIX="$(ls -d "$VENV"/lib/python3*/site-packages/cmeel.prefix 2>/dev/null | head -n 1 || true)"
-if [[ ! -d "$CMEEL_PREFIX/lib/cmake/crocoddyl" ]]; then
-  echo "bench/run.sh: no crocoddyl CMake package in the venv ($VENV) with pin 4.0.0, crocoddyl 3.2.1" >&2
-  exit 2
-fi
+[[ -d "$CMEEL_PREFIX/lib/cmake/crocoddyl" ]] ||
+  { echo "bench/run.sh: no crocoddyl CMake package in the venv ($VENV) with pin 4.0.0, crocoddyl 3.2.1" >&2; exit 2; }
 build() {  # build SRC BUILD ARGS...: Ninja (unless BUILD exists with another generator), ccache if there
   local generator=() launcher=()
   [[ ! -f "$2/CMakeCache.txt" ]] && command -v ninja >/dev/null && generator=(-G Ninja)
@@ -45,18 +43,17 @@ run() {  # run ARGS...: one experiment, then plot.py on the JSON its last line n
   local rc=0 json
   "$BUILD/bench" "$@" | tee "$BUILD/last_run.txt" || rc=${PIPESTATUS[0]}
   json="$(sed -n 's/.*JSON written to //p' "$BUILD/last_run.txt")"
-  if [[ -n "$json" && "${KIDO_BENCH_NO_PLOT:-0}" != 1 ]]; then
+  [[ -z "$json" || "${KIDO_BENCH_NO_PLOT:-0}" == 1 ]] ||
     "$VENV/bin/python" "$ROOT/bench/plot.py" "$json" --table || echo "bench/run.sh: plotting failed" >&2
-  fi
   return "$rc"
 }
 
 status=0 name=sweep
 for a in "$@"; do case "$a" in --robustness | --constrained | --legged) name=${a#--} ;; esac; done
 IIWA_DIR="$("$VENV/bin/python" -c 'import pybullet_data; print(pybullet_data.getDataPath())' 2>/dev/null || true)"
-if [[ "$name" == sweep && " $* " != *" --iiwa-urdf "* && -f "$IIWA_DIR/kuka_iiwa/model.urdf" ]]; then
-  set -- --iiwa-urdf "$IIWA_DIR/kuka_iiwa/model.urdf" "$@"  # the paper's KUKA iiwa, from pybullet's data
-fi
+# The paper's KUKA iiwa, from pybullet's data.
+[[ "$name" == sweep && " $* " != *" --iiwa-urdf "* && -f "$IIWA_DIR/kuka_iiwa/model.urdf" ]] &&
+  set -- --iiwa-urdf "$IIWA_DIR/kuka_iiwa/model.urdf" "$@"
 run "$@" || status=$?
 if [[ "$name" == sweep && " $* " == *" --quick "* ]]; then  # and the quick modes of the others
   for other in robustness constrained legged; do run "--$other" --quick || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }; done
