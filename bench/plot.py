@@ -140,12 +140,10 @@ def constrained_table(data):
     lines = []
     for i, (torque, box) in enumerate(zip(by["kido, torque limits"], by["crocoddyl BoxFDDP, torque box"])):
         runs = [r["solves"][i] for r in rows]
-        cells = [
-            f"{r['iterations']}{'' if r['converged'] else ' (not conv.)'} / {r['cost']:.4f}" for r in runs
-        ]
+        row = [f"{r['iterations']}{'' if r['converged'] else ' (not conv.)'} / {r['cost']:.4f}" for r in runs]
         excess = by["kido, no limits (reference)"][i]["extra"]["violation_torque"]
         gap = f"{100 * (box['cost'] / torque['cost'] - 1):+.2f}%"
-        lines.append([i, *cells, gap, f"{excess:.2f}", f"{box['extra']['violation_velocity']:.3f}"])
+        lines.append([i, *row, gap, f"{excess:.2f}", f"{box['extra']['violation_velocity']:.3f}"])
     extra = "BoxFDDP cost vs kido torque|unconstrained torque excess (N m)|BoxFDDP velocity viol. (rad/s)"
     return "per state: iterations / final cost\n\n" + table(["state", *by, *extra.split("|")], lines)
 

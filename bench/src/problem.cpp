@@ -191,12 +191,8 @@ Replay replay(const pinocchio::Model& model, const kido::Solution& s, double kkt
     r.rollout = std::max(r.rollout, distance(q, v, s.q[i + 1], s.v[i + 1]));
     step(s.q[i], s.v[i], s.u[i], q1, v1);
     const double defect = distance(q1, v1, s.q[i + 1], s.v[i + 1]);
-    pinocchio::computeMinverse(model, data, s.q[i]);  // the upper triangle
-    const Eigen::MatrixXd minv = data.Minv.selfadjointView<Eigen::Upper>();
-    const double norm = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(minv, Eigen::EigenvaluesOnly)
-                            .eigenvalues()
-                            .cwiseAbs()
-                            .maxCoeff();
+    pinocchio::computeMinverse(model, data, s.q[i]);                               // the upper triangle
+    const double norm = data.Minv.selfadjointView<Eigen::Upper>().operatorNorm();  // max |eigenvalue|
     r.one_step = std::max(r.one_step, defect);
     r.ratio = std::max(r.ratio, defect / ((1.0 + norm) * kkt + 1e-12));
   }
