@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
-#include <sstream>
-#include <stdexcept>
 #include <thread>
 
 namespace bench {
@@ -39,8 +37,9 @@ J::J(const std::string& s) : text("\"") {
     text += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c >= 0 && c < 32 ? ' ' : c);
   text += "\"";
 }
-J::J(const Summary& s)
-    : J(object("count", s.count, "median", s.median, "q1", s.q1, "q3", s.q3, "min", s.min, "max", s.max)) {}
+J::J(const Summary& s) {
+  add("count", s.count, "median", s.median, "q1", s.q1, "q3", s.q3, "min", s.min, "max", s.max);
+}
 std::string J::number(double x) {
   std::ostringstream o;
   o.precision(10);
@@ -82,8 +81,7 @@ void classify(Solve& s) {
 
 }  // namespace
 
-Cell runCell(Cell cell, const std::vector<std::unique_ptr<Runner>>& runners, const Timing& t, Floor* floor,
-             const AfterSolve& after) {
+Cell runCell(Cell cell, const Runners& runners, const Timing& t, Floor* floor, const AfterSolve& after) {
   for (const auto& r : runners) cell.series.push_back({r->name, r->tolerance, {}, {}, true});
   cell.load_start = loadAverage();
   auto round = [&](int repeat) {
@@ -93,7 +91,7 @@ Cell runCell(Cell cell, const std::vector<std::unique_ptr<Runner>>& runners, con
         Series& out = cell.series[k];
         if (repeat == 0) {
           classify(r);
-          if (after) after(k, s, r);
+          if (after) after(*runners[k], k, s, r);
           out.solves.push_back(r);
           out.ms.emplace_back();
         }
@@ -149,35 +147,48 @@ bool Checks::report() const {
   return std::all_of(list.begin(), list.end(), [](const Check& c) { return c.ok; });
 }
 
-bool Options::flag(const std::string& name) {
+std::size_t Options::find(const std::string& name) {
   const std::size_t i = std::find(args_.begin(), args_.end(), "--" + name) - args_.begin();
   if (i < args_.size()) used_[i] = true;
-  return i < args_.size();
+  return i;
 }
-std::string Options::text(const std::string& name, const std::string& fallback) {
-  const std::size_t i = std::find(args_.begin(), args_.end(), "--" + name) - args_.begin();
-  if (i >= args_.size()) return fallback;
-  if (i + 1 == args_.size()) throw std::invalid_argument("--" + name + " needs a value");
-  used_[i] = used_[i + 1] = true;
-  return args_[i + 1];
-}
-double Options::number(const std::string& name, double fallback) {
-  const std::string value = text(name, "");
-  return value.empty() ? fallback : std::stod(value);
-}
-std::vector<std::string> Options::list(const std::string& name, const std::string& fallback) {
-  std::vector<std::string> out;
-  std::stringstream in(text(name, fallback));
-  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
-  return out;
-}
-std::string Options::json(const std::string& experiment, bool quick) {
-  return text("json",
-              std::string(KIDO_BENCH_OUT_DIR) + "/bench_" + experiment + (quick ? "_quick" : "") + ".json");
+bool Options::flag(const std::string& name) { return find(name) < args_.size(); }
+void Options::parse(const std::string& name, const std::string& s, int& out) {
+  out = std::stoi(s);
+  if (out < 1) throw std::invalid_argument("--" + name + " takes counts >= 1");
 }
 void Options::finish() const {
   for (std::size_t i = 0; i < args_.size(); ++i)
     if (!used_[i]) throw std::invalid_argument("unknown or misplaced argument " + args_[i]);
+}
+
+Experiment::Experiment(Options& o, const std::string& name, int default_iterations) {
+  quick = o.flag("quick"), seed = o.get("seed", 20210530u);
+  max_iterations = o.get("max-iterations", default_iterations);
+  robots_dir = o.get<std::string>("robots-dir", KIDO_BENCH_ERD_ROBOTS_DIR);
+  json =
+      o.get("json", std::string(KIDO_BENCH_OUT_DIR) + "/bench_" + name + (quick ? "_quick" : "") + ".json");
+}
+
+void Experiment::readTiming(Options& o, int repeats) {
+  Timing& t = timing;
+  t.max_repeats = o.get("repeats", quick ? 1 : repeats);
+  t.min_repeats = std::min(o.get("min-repeats", 3), t.max_repeats);
+  t.budget_s = o.get("budget", 8.0), t.warmup = !quick, t.floor_batches = quick ? 2 : 5;
+}
+
+void Experiment::grid(const std::string& name, const pinocchio::Model& model,
+                      const std::vector<State>& states,
+                      const std::function<Runners(int N, int threads)>& make, const AfterSolve& after) {
+  for (int N : horizons)
+    for (int t : threads) {
+      const Runners runners = make(N, t);
+      Floor floor(model, seed + 4);
+      cells.push_back(runCell({name, model.nv, N, t, states}, runners, timing, &floor, after));
+      for (const auto& r : runners)
+        checks.add("every solver runs the requested thread count (|difference|)", 0, std::abs(r->threads - t),
+                   r->threads == t);
+    }
 }
 
 }  // namespace bench

@@ -35,41 +35,21 @@ void printCell(const Cell& c) {
 
 namespace {
 
-/// Per solver: the times' order statistics and, per state, what its first repeat gave.
-J json(const Series& s) {
-  std::vector<J> solves;
-  for (std::size_t k = 0; k < s.solves.size(); ++k) {
-    const Solve& r = s.solves[k];
-    std::vector<double> measure, cost, ms;
-    for (const Iterate& i : r.history)
-      measure.push_back(i.measure), cost.push_back(i.cost), ms.push_back(i.time_ms);
-    J extra;
-    for (const auto& [key, x] : r.extra) extra.add(key, x);
-    solves.push_back(J::object("iterations", r.iterations, "cost", r.cost, "converged", r.converged, "stop",
-                               r.stop, "initial_cost", r.initial_cost, "status", r.status, "outcome",
-                               r.outcome, "reason", r.reason, "times_ms", s.ms[k], "extra", extra, "history",
-                               J::object("measure", measure, "cost", cost, "time_ms", ms)));
-  }
-  return J::object("solver", s.name, "tolerance", s.tolerance, "solve_ms", s.summary(false), "iter_ms",
-                   s.summary(true), "converged_solve_ms", s.summary(false, true), "deterministic",
-                   s.deterministic, "solves", solves);
-}
-
 J machine() {
   std::ifstream in("/proc/cpuinfo");
   std::string cpu = "unknown";
   for (std::string line; std::getline(in, line);)
     if (line.rfind("model name", 0) == 0) cpu = line.substr(line.find(':') + 2);
-  return J::object("cpu", cpu, "logical_cpus", std::thread::hardware_concurrency());
+  return J().add("cpu", cpu, "logical_cpus", std::thread::hardware_concurrency());
 }
 
 J versions() {
   const char* source = std::getenv("KIDO_BENCH_SOURCE");  // bench/run.sh: git describe --dirty of the core
-  return J::object("kido", KIDO_BENCH_KIDO_VERSION, "kido_source",
-                   source ? source : "unknown (not bench/run.sh)", "pinocchio", PINOCCHIO_VERSION,
-                   "crocoddyl", CROCODDYL_VERSION, "compiler", __VERSION__, "build_flags",
-                   std::string(KIDO_BENCH_BUILD_FLAGS) + "; kido SIMD " + kido::simdInstructionSet(),
-                   "eigen_nb_threads", Eigen::nbThreads());
+  return J().add("kido", KIDO_BENCH_KIDO_VERSION, "kido_source",
+                 source ? source : "unknown (not bench/run.sh)", "pinocchio", PINOCCHIO_VERSION, "crocoddyl",
+                 CROCODDYL_VERSION, "compiler", __VERSION__, "build_flags",
+                 std::string(KIDO_BENCH_BUILD_FLAGS) + "; kido SIMD " + kido::simdInstructionSet(),
+                 "eigen_nb_threads", Eigen::nbThreads());
 }
 
 }  // namespace
@@ -86,30 +66,45 @@ void printMachine(const std::string& title) {
               machine().text.c_str(), versions().text.c_str(), loadAverage().c_str());
 }
 
-int finishRun(const std::string& path, J fields, const std::vector<Cell>& cells, const Checks& checks,
-              const std::string& load_start) {
+int Experiment::finish(J fields) const {
   const bool ok = checks.report();
   std::vector<J> out, checked;
   for (const Checks::Check& c : checks.list)
     checked.push_back(
-        J::object("name", c.name, "worst", c.worst, "tolerance", c.tolerance, "ok", c.ok, "notes", c.notes));
+        J().add("name", c.name, "worst", c.worst, "tolerance", c.tolerance, "ok", c.ok, "notes", c.notes));
   for (const Cell& c : cells) {
     std::vector<J> states, series;
-    for (const State& s : c.states) states.push_back(J::object("q0", s.q0, "v0", s.v0));
-    for (const Series& s : c.series) series.push_back(json(s));
-    out.push_back(J::object("case", c.name, "nv", c.nv, "N", c.N, "threads", c.threads, "repeats", c.repeats,
-                            "floor_ms", c.floor_ms, "floor_rnea_us", c.floor_rnea,
-                            "floor_rnea_derivatives_us", c.floor_derivatives, "load_average_start",
-                            c.load_start, "load_average_end", c.load_end, "initial_states", states, "solvers",
-                            series));
+    for (const State& s : c.states) states.push_back(J().add("q0", s.q0, "v0", s.v0));
+    for (const Series& s : c.series) {  // the times' order statistics and, per state, its first repeat
+      std::vector<J> solves;
+      for (std::size_t k = 0; k < s.solves.size(); ++k) {
+        const Solve& r = s.solves[k];
+        std::vector<double> measure, cost, ms;
+        for (const Iterate& i : r.history)
+          measure.push_back(i.measure), cost.push_back(i.cost), ms.push_back(i.time_ms);
+        J extra;
+        for (const auto& [key, x] : r.extra) extra.add(key, x);
+        solves.push_back(J().add("iterations", r.iterations, "cost", r.cost, "converged", r.converged, "stop",
+                                 r.stop, "initial_cost", r.initial_cost, "status", r.status, "outcome",
+                                 r.outcome, "reason", r.reason, "times_ms", s.ms[k], "extra", extra,
+                                 "history", J().add("measure", measure, "cost", cost, "time_ms", ms)));
+      }
+      series.push_back(J().add("solver", s.name, "tolerance", s.tolerance, "solve_ms", s.summary(false),
+                               "iter_ms", s.summary(true), "converged_solve_ms", s.summary(false, true),
+                               "deterministic", s.deterministic, "solves", solves));
+    }
+    out.push_back(J().add("case", c.name, "nv", c.nv, "N", c.N, "threads", c.threads, "repeats", c.repeats,
+                          "floor_ms", c.floor_ms, "floor_rnea_us", c.floor_rnea, "floor_rnea_derivatives_us",
+                          c.floor_derivatives, "load_average_start", c.load_start, "load_average_end",
+                          c.load_end, "initial_states", states, "solvers", series));
   }
   fields.add("machine", machine().add("load_average_start", load_start, "load_average_end", loadAverage()),
              "versions", versions(), "cells", out, "checks", checked, "all_ok", ok);
-  std::ofstream file(path);
+  std::ofstream file(json);
   if (!(file << fields.text << "\n"))
-    return std::fprintf(stderr, "bench: cannot write %s\n", path.c_str()), 2;
+    return std::fprintf(stderr, "bench: cannot write %s\n", json.c_str()), 2;
   std::printf("\nload avg %s at the start, %s at the end; JSON written to %s\n", load_start.c_str(),
-              loadAverage().c_str(), path.c_str());
+              loadAverage().c_str(), json.c_str());
   if (!ok) std::fprintf(stderr, "bench: correctness check FAILED\n");
   return ok ? 0 : 1;
 }

@@ -1,6 +1,6 @@
-// kido's side of the arm problem, and the pinocchio algorithms the benchmark runs itself: the dynamics floor,
+// kido's side of the problem, and the pinocchio algorithms the benchmark runs itself: the dynamics floor,
 // the forward-dynamics replay and the common trajectory (with croc.cpp, its only pinocchio-heavy unit).
-#include "arm.hpp"
+#include "problem.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <fstream>
@@ -18,25 +18,24 @@ struct RobotSpec {
   std::vector<std::string> locked;
   int nv;
 };
-const std::string kFingers[] = {"l_gripper_l_finger_joint", "l_gripper_r_finger_joint",
-                                "r_gripper_l_finger_joint", "r_gripper_r_finger_joint"};
+const std::vector<std::string> kBaxterLocked = {"head_pan", "l_gripper_l_finger_joint",
+                                                "l_gripper_r_finger_joint", "r_gripper_l_finger_joint",
+                                                "r_gripper_r_finger_joint"};
 const RobotSpec kRobots[] = {  // Talos: 2x6 legs, 2 torso, 2x7 arms, 2 grippers, 2 head joints
     {"panda", "panda_description/urdf/panda.urdf", {"panda_finger_joint1", "panda_finger_joint2"}, 7},
     {"iiwa", "", {}, 7},
-    {"baxter",
-     "baxter_description/urdf/baxter.urdf",
-     {"head_pan", kFingers[0], kFingers[1], kFingers[2], kFingers[3]},
-     14},
+    {"baxter", "baxter_description/urdf/baxter.urdf", kBaxterLocked, 14},
     {"talos", "talos_data/robots/talos_reduced.urdf", {}, 32}};
 
 }  // namespace
 
-Arm makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf,
-            const std::string& urdf) {
+ProblemSpec makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf,
+                    const std::string& urdf) {
   const RobotSpec* spec =
       std::find_if(std::begin(kRobots), std::end(kRobots), [&](auto& r) { return r.name == name; });
   if (spec == std::end(kRobots)) throw std::invalid_argument("unknown robot " + name);
-  Arm arm{name, urdf, "", spec->locked, nullptr, {}, {}};
+  ProblemSpec arm;
+  arm.name = name, arm.urdf = urdf, arm.locked_joints = spec->locked;
   if (arm.urdf.empty()) arm.urdf = name == "iiwa" ? iiwa_urdf : robots_dir + "/" + spec->urdf;
   if (arm.urdf.empty() || !std::ifstream(arm.urdf).good()) {
     arm.missing = name == "iiwa" ? "no iiwa URDF (pybullet not importable in the venv; pass --iiwa-urdf PATH)"
@@ -49,24 +48,35 @@ Arm makeArm(const std::string& name, const std::string& robots_dir, const std::s
   arm.q_ref = VectorXd::NullaryExpr(n, [](Eigen::Index j) { return j % 2 ? M_PI / 2 : 0.0; });
   arm.q_ref = arm.q_ref.cwiseMax(arm.robot->lowerPositionLimit()).cwiseMin(arm.robot->upperPositionLimit());
   arm.u_ref = arm.robot->gravityTorque(arm.q_ref);
+  arm.w_q = arm.w_v = arm.w_q_terminal = arm.w_v_terminal = VectorXd::Ones(n);
+  arm.w_u = 1e-3 * VectorXd::Ones(n);
   return arm;
 }
 
-J Arm::json() const {
-  return J::object("name", name, "urdf", urdf, "locked_joints", locked_joints, "nq", robot->nq(), "nv",
-                   robot->nv(), "joint_names", robot->jointNames(), "q_ref", q_ref, "u_ref", u_ref);
+J ProblemSpec::json() const {
+  return J().add("name", name, "urdf", urdf, "locked_joints", locked_joints, "nq", robot->nq(), "nv",
+                 robot->nv(), "joint_names", robot->jointNames(), "q_ref", q_ref, "u_ref", u_ref);
 }
 
-std::shared_ptr<kido::Problem> armProblem(const Arm& arm, int num_stages) {
-  const kido::Robot& robot = *arm.robot;
-  const VectorXd ones = VectorXd::Ones(robot.nv());
-  auto problem = std::make_shared<kido::Problem>(arm.robot, 1.0, num_stages);
-  problem->addRunningCost(std::make_shared<kido::ConfigurationCost>(robot, ones, arm.q_ref));
-  problem->addRunningCost(std::make_shared<kido::VelocityCost>(robot, ones));
-  problem->addRunningCost(std::make_shared<kido::TorqueCost>(robot, 1e-3 * ones, arm.u_ref));
-  problem->addTerminalCost(std::make_shared<kido::ConfigurationCost>(robot, ones, arm.q_ref));
-  problem->addTerminalCost(std::make_shared<kido::VelocityCost>(robot, ones));
-  return problem;
+std::shared_ptr<kido::Problem> kidoProblem(const ProblemSpec& s, int num_stages) {
+  const kido::Robot& r = *s.robot;
+  auto p = std::make_shared<kido::Problem>(s.robot, 1.0, num_stages);
+  for (const std::string& frame : s.contacts) p->addContact(frame, kido::ContactType::Point3D, s.q_contact);
+  p->addRunningCost(std::make_shared<kido::ConfigurationCost>(r, s.w_q, s.q_ref));
+  p->addTerminalCost(std::make_shared<kido::ConfigurationCost>(r, s.w_q_terminal, s.q_ref));
+  p->addRunningCost(std::make_shared<kido::VelocityCost>(r, s.w_v));
+  p->addTerminalCost(std::make_shared<kido::VelocityCost>(r, s.w_v_terminal));
+  if (s.w_a.size()) p->addRunningCost(std::make_shared<kido::AccelerationCost>(r, s.w_a));
+  p->addRunningCost(std::make_shared<kido::TorqueCost>(r, s.w_u, s.u_ref));
+  for (const std::string& frame : s.contacts) {
+    p->addRunningCost(std::make_shared<kido::ContactForceCost>(*p, frame, s.w_f, s.f_ref));
+    p->setFrictionCoefficient(frame, s.mu);
+  }
+  if (!s.joint_limits) return p;
+  p->addRunningConstraint(std::make_shared<kido::PositionLimits>(r));
+  p->addRunningConstraint(std::make_shared<kido::VelocityLimits>(r));
+  p->addRunningConstraint(std::make_shared<kido::TorqueLimits>(r));
+  return p;
 }
 
 VectorXd Random::uniform(int size, double scale) {
@@ -181,19 +191,23 @@ Replay replay(const pinocchio::Model& model, const kido::Solution& s, double kkt
     r.rollout = std::max(r.rollout, distance(q, v, s.q[i + 1], s.v[i + 1]));
     step(s.q[i], s.v[i], s.u[i], q1, v1);
     const double defect = distance(q1, v1, s.q[i + 1], s.v[i + 1]);
-    pinocchio::computeMinverse(model, data, s.q[i]);  // the upper triangle
-    const Eigen::MatrixXd minv = data.Minv.selfadjointView<Eigen::Upper>();
-    const double norm = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(minv, Eigen::EigenvaluesOnly)
-                            .eigenvalues()
-                            .cwiseAbs()
-                            .maxCoeff();
+    pinocchio::computeMinverse(model, data, s.q[i]);                               // the upper triangle
+    const double norm = data.Minv.selfadjointView<Eigen::Upper>().operatorNorm();  // max |eigenvalue|
     r.one_step = std::max(r.one_step, defect);
     r.ratio = std::max(r.ratio, defect / ((1.0 + norm) * kkt + 1e-12));
   }
   return r;
 }
 
-kido::Solution commonTrajectory(const Arm& arm, const VectorXd& q0, int num_stages, unsigned seed) {
+double outside(const std::vector<VectorXd>& ys, std::size_t count, const VectorXd& lower,
+               const VectorXd& upper) {
+  double worst = 0;
+  for (std::size_t i = 0; i < std::min(count, ys.size()); ++i)
+    worst = std::max({worst, (ys[i] - upper).maxCoeff(), (lower - ys[i]).maxCoeff()});
+  return std::isfinite(worst) ? worst : INFINITY;
+}
+
+kido::Solution commonTrajectory(const ProblemSpec& arm, const VectorXd& q0, int num_stages, unsigned seed) {
   const pinocchio::Model& model = arm.robot->model();
   pinocchio::Data data(model);
   Random random(seed);
