@@ -115,6 +115,9 @@ void FrameVelocityCost::residualJacobian(CostData& data, const Robot& robot, Rob
   const int n = robot.nv();
   const pinocchio::Model& model = robot.model();
   pinocchio::computeForwardKinematicsDerivatives(model, robot_data.pin, x.q, x.v, d.zero_acceleration);
+  // pinocchio writes only some columns (the frame's supporting joints), and the world-axes branch below
+  // changes d.local in place: without clearing, its Jacobian would accumulate over calls.
+  d.local.setZero();
   auto dv_dq = d.local.leftCols(n);
   auto dv_dv = d.local.rightCols(n);
   pinocchio::getFrameVelocityDerivatives(model, robot_data.pin, frame_, pinocchio::LOCAL, dv_dq, dv_dv);

@@ -213,6 +213,30 @@ void evaluateContactTerminal(const Problem& problem, const Solution& s, RobotDat
   data.constraint_l1 = 0;
 }
 
+void shiftContactStageBarrier(const Problem& problem, int i, const Solution& s, StageKKTData& data,
+                              ConstrainedLQStage& lq, double barrier, double delta) {
+  if (data.ineq.m == 0) return;
+  ContactStageData& c = *data.contact;
+  const int n = c.n, nf = c.nf;
+  shiftBarrier(problem.runningConstraints(i), s.s[i], s.nu[i], barrier, delta, problem.timeStep(), data.ineq);
+  // The condensed gradient over z = (q, v, a, f) gains Δb_z + ID_zᵀ Δb_u (Δb: the barrier gradient's change).
+  const Vector& shift = data.ineq.barrier_shift;
+  const auto shift_u = shift.segment(3 * n, n);
+  c.gu_tilde += shift_u;
+  auto hz = lq.h.head(3 * n + nf);
+  hz.head(3 * n) += shift.head(3 * n);
+  hz.tail(nf) += shift.segment(4 * n, nf);
+  hz.noalias() += c.dID.transpose() * shift_u;
+}
+
+void shiftContactTerminalBarrier(const Problem& problem, const Solution& s, StageKKTData& data,
+                                 ConstrainedLQTerminal& terminal, double barrier, double delta) {
+  if (data.ineq.m == 0) return;
+  const int N = problem.numStages();
+  shiftBarrier(problem.terminalConstraints(), s.s[N], s.nu[N], barrier, delta, 1.0, data.ineq);
+  terminal.h += data.ineq.barrier_shift;
+}
+
 void contactInitialState(const Problem& problem, const Solution& s, StageKKTData& stage0, Vector& residual,
                          Vector& x0) {
   const Robot& robot = problem.robot();

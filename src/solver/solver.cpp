@@ -105,6 +105,7 @@ void Solver::reserveRobotData() {
 
 void Solver::rebuildIfProblemChanged() {
   if (!stages_.empty() && structure_version_ == problem_->structureVersion()) return;
+  evaluated_ = false;
   const int N = problem_->numStages();
   stages_.clear();
   for (int i = 0; i < N; ++i)
@@ -177,6 +178,7 @@ void Solver::initializeFromInitialState() {
   // The paper's Fig. 2 initialisation: every (q_i, v_i) at the initial state, a_i = 0, u_i = 0 and all
   // multipliers 0. The first Newton step makes u consistent with (2) whatever u was (u enters the
   // condensed system only through ID - u and L_u, whose combination is independent of u).
+  evaluated_ = false;
   const int N = problem_->numStages();
   for (int i = 0; i <= N; ++i) {
     solution_.q[i] = problem_->initialConfiguration();
@@ -220,11 +222,15 @@ bool Solver::slacksValid() const {
 void Solver::setBarrier(double barrier) {
   if (!(barrier > 0) || !std::isfinite(barrier))
     throw std::invalid_argument("kido.Solver: barrier must be > 0");
-  barrier_ = barrier;
+  if (evaluated_)
+    shiftBarrier(barrier);
+  else
+    barrier_ = barrier;
 }
 
 void Solver::setInitialGuess(const Solution& guess) {
   checkSolution(guess, problem_->robot(), problem_->numStages());
+  evaluated_ = false;
   for (int i = 0; i < problem_->numStages(); ++i) {
     const auto bad = [&](const Vector& x, int size) {
       return x.size() != 0 && (x.size() != size || !x.allFinite());
@@ -264,6 +270,10 @@ void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
     contactInitialState(*problem_, s, *stages_[0], initial_residual_, initial_x0_);
   else
     initialStateResidual(*problem_, s, initial_residual_);
+  sumStageMeasures();
+}
+
+void Solver::sumStageMeasures() {
   // Serial reduction in a fixed order, so any thread count gives the same numbers.
   double primal = initial_residual_.squaredNorm(), dual = 0, cost = 0, l1 = initial_residual_.lpNorm<1>();
   double complementarity = 0, barrier_complementarity = 0, barrier_cost = 0, violation = 0;
@@ -292,6 +302,7 @@ double Solver::evaluate() {
   rebuildIfProblemChanged();
   exact_hessian_active_ = options_.exact_hessian && !contact_path_;  // Gauss-Newton only with contacts
   evaluateAt(solution_, exact_hessian_active_);
+  evaluated_ = true;
   return kkt_error_;
 }
 
@@ -371,14 +382,32 @@ void Solver::fractionToBoundary() {
 
 void Solver::updateBarrier() {
   // Monotone (Fiacco–McCormick) update as in Ipopt: once the barrier subproblem is solved to κ_ε ε,
-  // ε ← max(ε_min, min(κ_μ ε, ε^θ)), possibly several times at one iterate. Each decrease re-evaluates the
-  // stages, since the condensed gradient depends on ε.
+  // ε ← max(ε_min, min(κ_μ ε, ε^θ)), possibly several times at one iterate. Each decrease updates the
+  // stages' ε terms (the condensed gradient depends on ε) without linearising the dynamics again.
   const double barrier_min = options_.kkt_tolerance / 10;
   while (barrier_ > barrier_min && barrier_kkt_error_ <= options_.barrier_kkt_factor * barrier_) {
-    barrier_ = std::max(barrier_min, std::min(options_.barrier_decrease * barrier_,
-                                              std::pow(barrier_, options_.barrier_superlinear)));
-    evaluateAt(solution_, exact_hessian_active_);
+    shiftBarrier(std::max(barrier_min, std::min(options_.barrier_decrease * barrier_,
+                                                std::pow(barrier_, options_.barrier_superlinear))));
   }
+}
+
+void Solver::shiftBarrier(double barrier) {
+  // The stages were last evaluated at solution_ with barrier_: only their ε terms change.
+  const int N = problem_->numStages();
+  const double delta = barrier - barrier_;
+  forEachStage(N + 1, options_.threads, [&](int i, int) {
+    StageKKTData& data = *stages_[i];
+    if (contact_path_ && i < N)
+      shiftContactStageBarrier(*problem_, i, solution_, data, contact_riccati_->stage(i), barrier_, delta);
+    else if (contact_path_)
+      shiftContactTerminalBarrier(*problem_, solution_, data, contact_riccati_->terminal(), barrier_, delta);
+    else if (i < N)
+      shiftStageBarrier(*problem_, i, solution_, data, riccati_.stage(i), barrier_, delta);
+    else
+      shiftTerminalBarrier(*problem_, solution_, data, riccati_.terminal(), barrier_, delta);
+  });
+  barrier_ = barrier;
+  sumStageMeasures();
 }
 
 bool Solver::gaussNewtonDirection() {
@@ -546,6 +575,7 @@ SolverResult Solver::solve() {
   result.dual_residual = dual_residual_;
   result.solve_time_ms = elapsed_ms();
   reason_ = result.reason;
+  evaluated_ = true;  // every exit leaves the stages evaluated at solution_
   if (options_.verbose) printIterationSummary(result);
   return result;
 }

@@ -14,7 +14,8 @@ StageInequalityData::StageInequalityData(const std::vector<ConstraintPtr>& const
     couples_controls = couples_controls || c->couplesControls();
   }
   g = residual = sigma = nu_constant = Jdy = Vector::Zero(m);
-  g_nu = barrier_gradient = Vector::Zero(m > 0 ? ny : 0);
+  g_nu = barrier_gradient = barrier_shift = Vector::Zero(m > 0 ? ny : 0);
+  inverse_slack = Vector::Zero(m);
 }
 
 namespace {
@@ -23,6 +24,18 @@ void stackResiduals(const std::vector<ConstraintPtr>& constraints, const Robot& 
   for (std::size_t k = 0; k < constraints.size(); ++k) {
     constraints[k]->calc(*d.data[k], robot, y);
     d.g.segment(d.offset[k], constraints[k]->dimension()) = d.data[k]->g;
+  }
+}
+
+// The ε-dependent measures: |scale (s∘ν - ε)|² and -ε scale Σ log s.
+void barrierMeasures(const Vector& s, const Vector& nu, double barrier, double scale,
+                     StageInequalityData& d) {
+  d.barrier_complementarity_squared = 0;
+  d.barrier_value = 0;
+  for (int k = 0; k < d.m; ++k) {
+    const double gap = s[k] * nu[k] - barrier;
+    d.barrier_complementarity_squared += scale * scale * gap * gap;
+    d.barrier_value -= barrier * scale * std::log(s[k]);
   }
 }
 }  // namespace
@@ -49,15 +62,24 @@ void evaluateInequalities(const std::vector<ConstraintPtr>& constraints, const R
   d.residual_squared = s2 * d.residual.squaredNorm();
   d.residual_l1 = scale * d.residual.lpNorm<1>();
   d.complementarity_squared = 0;
-  d.barrier_complementarity_squared = 0;
-  d.barrier_value = 0;
-  for (int k = 0; k < d.m; ++k) {
-    const double sn = s[k] * nu[k];
-    d.complementarity_squared += s2 * sn * sn;
-    d.barrier_complementarity_squared += s2 * (sn - barrier) * (sn - barrier);
-    d.barrier_value -= barrier * scale * std::log(s[k]);
-  }
+  for (int k = 0; k < d.m; ++k) d.complementarity_squared += s2 * (s[k] * nu[k]) * (s[k] * nu[k]);
+  barrierMeasures(s, nu, barrier, scale, d);
   d.max_violation = std::max(0.0, d.g.maxCoeff());
+}
+
+void shiftBarrier(const std::vector<ConstraintPtr>& constraints, const Vector& s, const Vector& nu,
+                  double barrier, double delta, double scale, StageInequalityData& d) {
+  if (d.m == 0) return;
+  d.inverse_slack = delta * s.cwiseInverse();
+  d.nu_constant += d.inverse_slack;
+  d.barrier_shift.setZero();
+  for (std::size_t k = 0; k < constraints.size(); ++k) {
+    const int o = d.offset[k], mk = constraints[k]->dimension();
+    constraints[k]->addJacobianTransposeTimes(*d.data[k], d.inverse_slack.segment(o, mk), scale,
+                                              d.barrier_shift);
+  }
+  d.barrier_gradient += d.barrier_shift;
+  barrierMeasures(s, nu, barrier + delta, scale, d);
 }
 
 void expandInequalities(const std::vector<ConstraintPtr>& constraints, const StagePoint& dy, const Vector& nu,

@@ -14,11 +14,17 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
     : ineq(constraints, terminal ? 2 * robot.nv() : 4 * robot.nv() + num_forces) {
   const int n = robot.nv();
   const int ny = terminal ? 2 * n : 4 * n + num_forces;
+  auto mark_blocks = [this](unsigned variables) {
+    for (int r = 0; r < 5; ++r)
+      for (int c = 0; c < 5; ++c) written_blocks[r][c] |= ((variables >> r) & (variables >> c) & 1u) != 0;
+  };
   for (const auto& c : cost_terms) {
     costs.push_back(c->createData(robot));
     needs_kinematics = needs_kinematics || c->needsKinematics();
     diagonal_hessian = diagonal_hessian && c->hasDiagonalHessian();
+    mark_blocks(c->hessianVariables());
   }
+  for (const auto& c : constraints) mark_blocks(c->hessianVariables());
   diagonal_hessian = diagonal_hessian && ineq.m == 0;
   g = Vector::Zero(ny);
   H = Matrix::Zero(ny, ny);
@@ -34,8 +40,11 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
   Huu_dID = Matrix::Zero(n, 3 * n);
   gu_plus_Huu_e = Vector::Zero(n);
   beta_dt = Vector::Zero(n);
-  // Inequalities other than boxes fill off-diagonal blocks of H: then it is cleared and added in full.
-  hessian_coupled = !ineq.block_diagonal;
+  // Costs of several variables (a frame velocity) and inequalities other than boxes fill off-diagonal
+  // blocks of H: then it is cleared and added in full.
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) off_diagonal_blocks = off_diagonal_blocks || (r != c && written_blocks[r][c]);
+  hessian_coupled = off_diagonal_blocks;
 }
 
 StageKKTData::~StageKKTData() = default;
@@ -47,13 +56,17 @@ namespace {
 /// ever written, unless the exact inverse-dynamics Hessian has filled the coupled (q, v, a) block since.
 void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
   data.g.setZero();
-  if (data.contact) {  // the contact path's costs and constraints may couple any variables
-    data.H.setZero();
+  if (data.contact) {  // the contact path's costs and constraints may couple variables: their blocks
+    const int rows = static_cast<int>(data.H.rows());  // layout (q, v, a, u, f), or (q, v) if terminal
+    auto size = [&](int k) { return k < 4 ? n : rows - 4 * n; };
+    for (int r = 0; r < num_variables; ++r)
+      for (int c = 0; c < num_variables; ++c)
+        if (data.written_blocks[r][c]) data.H.block(r * n, c * n, size(r), size(c)).setZero();
     return;
   }
   if (data.hessian_coupled) {
     data.H.setZero();
-    data.hessian_coupled = !data.ineq.block_diagonal;
+    data.hessian_coupled = data.off_diagonal_blocks;
     return;
   }
   if (data.diagonal_hessian)  // the common case: quadratic costs of q, v, a, u and no inequalities
@@ -292,6 +305,30 @@ void evaluateTerminal(const Problem& problem, const Solution& s, RobotData& robo
   data.primal_squared = 0;
   data.dual_squared = data.Lq.squaredNorm() + data.Lv.squaredNorm();
   data.constraint_l1 = 0;
+}
+
+void shiftStageBarrier(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
+                       double barrier, double delta) {
+  if (data.ineq.m == 0) return;
+  const int n = problem.robot().nv();
+  shiftBarrier(problem.runningConstraints(i), s.s[i], s.nu[i], barrier, delta, problem.timeStep(), data.ineq);
+  // (22): h_r += Δb_r + ID_rᵀ Δb_u for r in (q, v, a), where Δb is the barrier gradient's change.
+  const Vector& shift = data.ineq.barrier_shift;
+  const auto shift_u = shift.segment(3 * n, n);
+  data.gu_plus_Huu_e += shift_u;
+  for (int r = 0; r < 3; ++r) {
+    auto hr = lq.h.segment(r * lq.np, n);
+    hr += shift.segment(r * n, n);
+    hr.noalias() += data.dID.middleCols(r * n, n).transpose() * shift_u;
+  }
+}
+
+void shiftTerminalBarrier(const Problem& problem, const Solution& s, StageKKTData& data, LQTerminal& terminal,
+                          double barrier, double delta) {
+  if (data.ineq.m == 0) return;
+  const int n = problem.robot().nv(), N = problem.numStages();
+  shiftBarrier(problem.terminalConstraints(), s.s[N], s.nu[N], barrier, delta, 1.0, data.ineq);
+  for (int r = 0; r < 2; ++r) terminal.gradientSegment(r) += data.ineq.barrier_shift.segment(r * n, n);
 }
 
 void expandStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, Direction& d) {

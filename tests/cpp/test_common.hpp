@@ -179,7 +179,7 @@ inline kido::Solution randomSolution(const kido::Robot& robot, int N, Rng& rng) 
 struct ProblemSpec {
   int N = 3;
   double T = 0.3;
-  bool frame_costs = false;           ///< running FramePositionCost, terminal FramePlacementCost
+  bool frame_costs = false;  ///< running FramePositionCost and FrameVelocityCost, terminal FramePlacementCost
   bool per_stage_references = false;  ///< configuration and torque references differ per stage
   bool acceleration_cost = false;
   bool torque_cost = true;
@@ -227,6 +227,10 @@ inline std::shared_ptr<kido::Problem> makeProblem(std::shared_ptr<const kido::Ro
         r, spec.frame, randomWeight(rng, 3, 3.0), target.translation()));
     problem->addTerminalCost(
         std::make_shared<kido::FramePlacementCost>(r, spec.frame, randomWeight(rng, 6, 5.0), target));
+    // A cost of q and v together: its Gauss-Newton Hessian has a (q, v) block.
+    problem->addRunningCost(std::make_shared<kido::FrameVelocityCost>(
+        r, spec.frame, randomWeight(rng, 6, 0.5), uniform(rng, 6, -0.5, 0.5),
+        pinocchio::LOCAL_WORLD_ALIGNED));
   }
   return problem;
 }
@@ -284,6 +288,28 @@ inline void expectDirectionsNear(const kido::Direction& d, const kido::Direction
   EXPECT_LE(trajectoryError(d.mu, ref.mu), tol) << "mu";
   EXPECT_LE(trajectoryError(d.ds, ref.ds), tol) << "ds";
   EXPECT_LE(trajectoryError(d.dnu, ref.dnu), tol) << "dnu";
+}
+
+/// A barrier change after evaluate() (setBarrier updates only the evaluation's ε terms) gives the direction
+/// and barrier KKT error of a fresh evaluation at the new barrier; the old barrier's direction differs (so
+/// the comparison would see a shift that did nothing).
+inline void expectBarrierShiftMatchesFreshEvaluation(kido::Solver& solver, double old_barrier,
+                                                     double new_barrier) {
+  solver.setBarrier(old_barrier);
+  ASSERT_TRUE(std::isfinite(solver.evaluate()));
+  ASSERT_TRUE(solver.computeDirection()) << solver.reason();
+  const kido::Direction before = solver.direction();
+  const double kkt = solver.kktError();
+  solver.setBarrier(new_barrier);
+  const double shifted_barrier_kkt = solver.barrierKktError();
+  ASSERT_TRUE(solver.computeDirection()) << solver.reason();
+  const kido::Direction shifted = solver.direction();
+  EXPECT_GT(trajectoryError(before.ds, shifted.ds), 1e-6) << "the barrier change must matter here";
+  EXPECT_EQ(solver.kktError(), kkt) << "the KKT error of the original problem does not depend on ε";
+  ASSERT_TRUE(std::isfinite(solver.evaluate()));  // a fresh linearisation at new_barrier
+  EXPECT_NEAR(solver.barrierKktError(), shifted_barrier_kkt, 1e-12 * (1 + shifted_barrier_kkt));
+  ASSERT_TRUE(solver.computeDirection()) << solver.reason();
+  expectDirectionsNear(shifted, solver.direction(), 1e-10, true);
 }
 
 }  // namespace kido_test

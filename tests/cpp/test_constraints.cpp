@@ -182,6 +182,14 @@ TEST(InteriorPoint, RiccatiDirectionMatchesTheDenseNewtonSystemWithSlacksAndDual
   }
 }
 
+TEST(InteriorPoint, BarrierUpdateMatchesAFreshEvaluation) {
+  Rng rng(520);
+  auto c = constrainedCase(4, rng);
+  kido::Solver solver(c.problem);
+  solver.setInitialGuess(c.guess);
+  expectBarrierShiftMatchesFreshEvaluation(solver, 0.37, 0.02);
+}
+
 TEST(InteriorPoint, FractionToBoundaryKeepsSlacksAndDualsPositive) {
   const Vector x = (Vector(3) << 1.0, 0.5, 2.0).finished();
   const Vector dx = (Vector(3) << -2.0, 1.0, -1.0).finished();

@@ -89,6 +89,19 @@ TEST(ContactNewtonDirection, RiccatiMatchesDenseNewtonSystem) {
   }
 }
 
+// The barrier update without a new linearisation (friction cones, CoP limits, joint limits).
+TEST(ContactNewtonDirection, BarrierUpdateMatchesAFreshEvaluation) {
+  unsigned seed = 4200;
+  for (const LeggedCase& c : leggedCases()) {
+    if (!c.spec.friction) continue;
+    SCOPED_TRACE(c.label);
+    Rng rng(++seed);
+    Solver solver(makeLeggedProblem(c.robot, c.feet, c.type, c.spec, Vector::Zero(3)));
+    solver.setInitialGuess(randomLeggedIterate(solver, rng));
+    expectBarrierShiftMatchesFreshEvaluation(solver, 0.1, 0.004);
+  }
+}
+
 /// Contact forces as pinocchio external forces (joint LOCAL frames), built here from the conventions.
 pinocchio::container::aligned_vector<pinocchio::Force> externalForces(const kido::Robot& robot,
                                                                       pinocchio::Data& data,

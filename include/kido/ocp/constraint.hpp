@@ -34,6 +34,8 @@ class Inequality {
   virtual bool couplesControls() const { return false; }
   /// true if J^T D J only touches the diagonal blocks of the stage Hessian (one variable per row).
   virtual bool hasBlockDiagonalGramian() const { return false; }
+  /// The variables whose rows and columns addWeightedGramian writes (all, unless a constraint says less).
+  virtual unsigned hessianVariables() const { return kAllStageVariables; }
 
   virtual std::unique_ptr<ConstraintData> createData() const;
   /// data.g = g(y).
@@ -79,6 +81,7 @@ class BoxConstraint : public Inequality {
     return variable_ == StageVariable::a || variable_ == StageVariable::u;
   }
   bool hasBlockDiagonalGramian() const override { return true; }
+  unsigned hessianVariables() const override { return variableBit(variable_); }
   void calc(ConstraintData& data, const Robot& robot, const StagePoint& y) const override;
   void addJacobianTransposeTimes(const ConstraintData& data, const ConstVectorRef& w, double scale,
                                  VectorRef gradient) const override;
@@ -91,9 +94,9 @@ class BoxConstraint : public Inequality {
   void checkBounds(const Vector& lower, const Vector& upper) const;
   const Vector& select(const StagePoint& y) const;
   StageVariable variable_;
-  Vector lower_, upper_;  // tangent-indexed (size nv)
+  Vector lower_, upper_;                        // tangent-indexed (size nv)
   std::vector<int> upper_index_, lower_index_;  // entries with a finite bound
-  int q_index_shift_ = 0;  // 1 for q bounds of a floating base: joint j sits at q[j + 1]
+  int q_index_shift_ = 0;                       // 1 for q bounds of a floating base: joint j sits at q[j + 1]
 };
 
 /// Joint position limits on q (running or terminal); without bounds, the URDF's.

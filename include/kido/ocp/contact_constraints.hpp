@@ -10,9 +10,11 @@ namespace kido {
 
 /// For contact k (its force block found through StagePoint::force_offsets, so one object serves every
 /// stage at which the contact is active), with the force f_s = Rᵀ f in the surface frame R (z the normal):
-///   f_n >= 0 and |f_t1|, |f_t2| <= (μ / √2) f_n  (a pyramid inscribed in the cone |f_t| <= μ f_n)      (5 rows)
+///   f_n >= 0 and |f_t1|, |f_t2| <= (μ / √2) f_n  (a pyramid inscribed in the cone |f_t| <= μ f_n)      (5
+///   rows)
 /// and for Surface6D, whose wrench is in the contact frame (R = I, the sole's z is the normal), also
-///   |CoP_x| <= X, |CoP_y| <= Y  with CoP = (-τ_y, τ_x) / f_n, i.e. |τ_y| <= X f_n, |τ_x| <= Y f_n      (4 rows)
+///   |CoP_x| <= X, |CoP_y| <= Y  with CoP = (-τ_y, τ_x) / f_n, i.e. |τ_y| <= X f_n, |τ_x| <= Y f_n      (4
+///   rows)
 /// For Point3D, R is the rotation of the contact's reference placement (identity: a horizontal ground).
 class ContactWrenchCone : public Inequality {
  public:
@@ -25,6 +27,7 @@ class ContactWrenchCone : public Inequality {
   double friction() const { return friction_; }
 
   bool dependsOnControls() const override { return true; }
+  unsigned hessianVariables() const override { return variableBit(StageVariable::f); }
   std::unique_ptr<ConstraintData> createData() const override;
   void calc(ConstraintData& data, const Robot& robot, const StagePoint& y) const override;
   void addJacobianTransposeTimes(const ConstraintData& data, const ConstVectorRef& w, double scale,

@@ -14,6 +14,9 @@ namespace kido {
 /// Which stage variable a cost term depends on. Stage layout of gradients/Hessians: (q, v, a, u), nv each,
 /// then f (the stacked forces of the stage's active contacts, nf_i) on stages with contacts.
 enum class StageVariable { q = 0, v = 1, a = 2, u = 3, f = 4 };
+/// A set of stage variables as bits (bit k: StageVariable k).
+constexpr unsigned variableBit(StageVariable v) { return 1u << static_cast<unsigned>(v); }
+constexpr unsigned kAllStageVariables = 0x1fu;
 
 /// An empty vector: a and u of the terminal stage, f of a stage without contacts.
 const Vector& emptyVector();
@@ -29,9 +32,7 @@ struct StagePoint {
   const Vector& f = emptyVector();
   const std::vector<int>& force_offsets = emptyOffsets();
   /// Offset of contact k's force in f, or -1 if it has none at this stage.
-  int forceOffset(int k) const {
-    return k < static_cast<int>(force_offsets.size()) ? force_offsets[k] : -1;
-  }
+  int forceOffset(int k) const { return k < static_cast<int>(force_offsets.size()) ? force_offsets[k] : -1; }
 };
 
 struct CostData {
@@ -68,6 +69,9 @@ class CostTerm {
   void setWeight(const Vector& weight);
   /// True if calcDiff adds only to the diagonal of the Hessian (identity residual Jacobian: W itself).
   bool hasDiagonalHessian() const { return hasIdentityJacobian(); }
+  /// The variables whose rows and columns of the stage Hessian calcDiff writes (their blocks among
+  /// themselves): the cost's own variable unless a cost depends on several.
+  virtual unsigned hessianVariables() const { return variableBit(variable_); }
   /// Frame costs need joint placements and Jacobians computed before calc/calcDiff.
   virtual bool needsKinematics() const { return false; }
   /// First row of the cost's variable in the stage layout (q, v, a, u, f); -1 if the cost has no variable at

@@ -70,6 +70,9 @@ class FrameVelocityCost : public FrameCost {
   void setReference(const Vector& reference);
   pinocchio::ReferenceFrame referenceFrame() const { return reference_frame_; }
   std::unique_ptr<CostData> createData(const Robot& robot) const override;
+  unsigned hessianVariables() const override {  // J = [∂v/∂q, ∂v/∂v]
+    return variableBit(StageVariable::q) | variableBit(StageVariable::v);
+  }
 
  protected:
   void residual(CostData& data, const Robot& robot, RobotData& robot_data,

@@ -37,12 +37,12 @@ struct ContactStageData {
   Vector equality;                             ///< C(y) = [S_p u; r], the residual of (5)
   Matrix baumgarte_jacobian;                   ///< [r_q, r_v, r_a], nf x 3n
   Matrix6 J1_base, J2_base;                    ///< base blocks of ∂δ(q_i, q_{i+1})/∂q_i and /∂q_{i+1}
-  Matrix6 J2_incoming;                         ///< base block of ∂δ(q_{i-1}, q_i)/∂q_i (∂δ(q̄, q_0)/∂q_0)
-  Vector Lf;                                   ///< stationarity with respect to f
+  Matrix6 J2_incoming;  ///< base block of ∂δ(q_{i-1}, q_i)/∂q_i (∂δ(q̄, q_0)/∂q_0)
+  Vector Lf;            ///< stationarity with respect to f
   // Condensing workspace.
-  Matrix Huu_dID;    ///< L_uu^½ ID_z if L_uu is diagonal, else L_uu ID_z; n x (3n + nf)
-  Vector gu_tilde;   ///< L_u (cost and barrier) + L_uu (ID - u)
-  Vector du_scratch; ///< expansion scratch, n
+  Matrix Huu_dID;     ///< L_uu^½ ID_z if L_uu is diagonal, else L_uu ID_z; n x (3n + nf)
+  Vector gu_tilde;    ///< L_u (cost and barrier) + L_uu (ID - u)
+  Vector du_scratch;  ///< expansion scratch, n
 };
 
 /// Stage i < N on the contact path: evaluates everything at s and writes the condensed LQ stage.
@@ -51,6 +51,11 @@ void evaluateContactStage(const Problem& problem, int i, const Solution& s, Robo
 /// Terminal stage on the contact path (general δ Jacobians in (8)).
 void evaluateContactTerminal(const Problem& problem, const Solution& s, RobotData& robot_data,
                              StageKKTData& data, ConstrainedLQTerminal& terminal, double barrier);
+/// The contact-path evaluation at the same iterate for barrier ε + Δε (see shiftStageBarrier).
+void shiftContactStageBarrier(const Problem& problem, int i, const Solution& s, StageKKTData& data,
+                              ConstrainedLQStage& lq, double barrier, double delta);
+void shiftContactTerminalBarrier(const Problem& problem, const Solution& s, StageKKTData& data,
+                                 ConstrainedLQTerminal& terminal, double barrier, double delta);
 /// Δx_0 of (17) on the manifold, Δq_0 = -J2⁻¹ δ(q̄, q_0), Δv_0 = v̄ - v_0; `residual` gets (3) itself.
 void contactInitialState(const Problem& problem, const Solution& s, StageKKTData& stage0, Vector& residual,
                          Vector& x0);

@@ -26,12 +26,12 @@ const char* toString(BarrierUpdate update);
 struct SolverOptions {
   int max_iterations = 300;     ///< Gauss-Newton converges linearly: a few of the paper's trials need ~200
   double kkt_tolerance = 1e-8;  ///< stop when the l2 norm of the KKT residual is at most this
-  int threads = 1;              ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
-  bool verbose = false;         ///< print an iteration table to stdout
-  bool line_search = true;      ///< backtracking on an l1 merit function; false: full Newton steps
-  double armijo = 1e-4;         ///< sufficient-decrease constant of the line search
-  double backtracking = 0.5;    ///< step reduction factor
-  double min_step = 1e-8;       ///< the line search fails below this step size
+  int threads = 1;          ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
+  bool verbose = false;     ///< print an iteration table to stdout
+  bool line_search = true;  ///< backtracking on an l1 merit function; false: full Newton steps
+  double armijo = 1e-4;     ///< sufficient-decrease constant of the line search
+  double backtracking = 0.5;  ///< step reduction factor
+  double min_step = 1e-8;     ///< the line search fails below this step size
   /// false: the paper's Gauss-Newton Hessian (second derivatives of ID dropped). true: add β^T ∇²ID Δτ
   /// (pinocchio's second-order RNEA derivatives, ~6x the cost of the first-order ones) for fast local
   /// convergence where Gauss-Newton converges slowly; an iteration whose Riccati recursion then meets an
@@ -47,9 +47,9 @@ struct SolverOptions {
   // --- interior point (problems with inequality constraints) ------------------------------------
   double barrier_init = 0.1;  ///< ε at the start of solve() (and the fixed ε of BarrierUpdate::Fixed)
   BarrierUpdate barrier_update = BarrierUpdate::Monotone;
-  double barrier_kkt_factor = 10;    ///< κ_ε: ε decreases once the barrier problem's KKT error <= κ_ε ε
-  double barrier_decrease = 0.2;     ///< κ_μ of ε ← max(ε_min, min(κ_μ ε, ε^θ)), ε_min = kkt_tolerance / 10
-  double barrier_superlinear = 1.5;  ///< θ
+  double barrier_kkt_factor = 10;  ///< κ_ε: ε decreases once the barrier problem's KKT error <= κ_ε ε
+  double barrier_decrease = 0.2;  ///< κ_μ of ε ← max(ε_min, min(κ_μ ε, ε^θ)), ε_min = kkt_tolerance / 10
+  double barrier_superlinear = 1.5;     ///< θ
   double fraction_to_boundary = 0.995;  ///< τ: s and ν keep at least (1 - τ) of their value per step
 
   // --- contact path (floating base, contacts) --------------------------------------------------
@@ -124,7 +124,9 @@ class Solver {
   /// KKT error of the barrier subproblem (complementarity s∘ν - ε instead of s∘ν).
   double barrierKktError() const { return barrier_kkt_error_; }
   double barrier() const { return barrier_; }
-  void setBarrier(double barrier);  ///< ε for evaluate()/computeDirection() outside solve()
+  /// ε for evaluate()/computeDirection() outside solve(). After evaluate() or solve() the evaluation is
+  /// updated to it too (its ε terms only, no new linearisation), so computeDirection() may follow directly.
+  void setBarrier(double barrier);
   double maxViolation() const { return max_violation_; }
   double primalResidual() const { return primal_residual_; }
   double dualResidual() const { return dual_residual_; }
@@ -150,6 +152,8 @@ class Solver {
   void initializeSlacks();
   bool slacksValid() const;
   void updateBarrier();
+  void shiftBarrier(double barrier);  // to a new ε at the evaluated iterate
+  void sumStageMeasures();            // KKT errors, cost, merit terms from the stages
   void fractionToBoundary();
   bool safeguardDuals();
   double merit(double rho) const;
@@ -166,10 +170,11 @@ class Solver {
   RiccatiRecursion riccati_;
   bool contact_path_ = false;
   std::unique_ptr<ConstrainedRiccati> contact_riccati_;  // the contact path's LQ back-end
-  Vector initial_x0_;                                     // Δx_0 of (17) (the contact path's manifold form)
+  Vector initial_x0_;                                    // Δx_0 of (17) (the contact path's manifold form)
   Vector initial_residual_;
   Vector scratch_;
   bool exact_hessian_active_ = false;  // options_.exact_hessian, or switched on by slow contraction
+  bool evaluated_ = false;  // the stages hold the evaluation at solution_ (evaluate() or solve() ran)
   double barrier_ = 0, barrier_kkt_error_ = 0, barrier_cost_ = 0, max_violation_ = 0;
   double max_step_primal_ = 1, max_step_dual_ = 1;  // fraction-to-boundary limits of the last direction
   double kkt_error_ = 0, primal_residual_ = 0, dual_residual_ = 0, cost_ = 0, constraint_l1_ = 0;

@@ -29,6 +29,8 @@ struct StageInequalityData {
   Vector Jdy;               ///< J Δy
   Vector g_nu;              ///< scale·J^T ν (size ny): the inequality term of the stationarity residuals
   Vector barrier_gradient;  ///< scale·J^T nu_constant (size ny): the condensed gradient term
+  Vector barrier_shift;     ///< scale·J^T (Δε/s) (size ny), from the last shiftBarrier()
+  Vector inverse_slack;     ///< Δε/s, scratch of shiftBarrier()
 
   double residual_squared = 0;                 ///< |scale (g + s)|², part of the primal residual
   double complementarity_squared = 0;          ///< |scale s∘ν|²: (12) of the original problem (ε = 0)
@@ -43,6 +45,13 @@ struct StageInequalityData {
 void evaluateInequalities(const std::vector<ConstraintPtr>& constraints, const Robot& robot,
                           const StagePoint& y, const Vector& s, const Vector& nu, double barrier,
                           double scale, StageInequalityData& d, MatrixRef H);
+
+/// The same evaluation at the same (y, s, ν) for barrier ε + Δε, from the one at ε: only nu_constant,
+/// barrier_gradient (by d.barrier_shift = scale·J^T (Δε/s), which the condensed gradient gains too), the
+/// barrier complementarity and the barrier value depend on ε. A barrier update then needs no new
+/// linearisation of the dynamics or the costs.
+void shiftBarrier(const std::vector<ConstraintPtr>& constraints, const Vector& s, const Vector& nu,
+                  double barrier, double delta, double scale, StageInequalityData& d);
 
 /// Δs and Δν from the primal direction Δy (Algorithm 1's expansion, for the inequalities).
 void expandInequalities(const std::vector<ConstraintPtr>& constraints, const StagePoint& dy, const Vector& nu,

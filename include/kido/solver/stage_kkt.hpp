@@ -3,6 +3,7 @@
 // lines 7–9 (expandStage). Every function touches only its own stage's data, so the solver runs them in
 // parallel over stages.
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -25,10 +26,14 @@ struct StageKKTData {
   std::vector<std::unique_ptr<CostData>> costs;
   bool needs_kinematics = false;
   bool diagonal_hessian = true;  ///< only the diagonal of H is ever written (diagonal costs, no inequalities)
+  /// written_blocks[r][c]: some cost or inequality writes H's variable block (r, c) (StageVariable order);
+  /// the others stay zero. The contact path clears only these.
+  std::array<std::array<bool, 5>, 5> written_blocks{};
+  bool off_diagonal_blocks = false;  ///< written_blocks has an off-diagonal block among (q, v, a, u)
 
   double cost = 0;               ///< l(y_i) Δτ, or φ(q_N, v_N) on the terminal stage
   Vector g;                      ///< cost gradient over (q, v, a, u) (terminal: (q, v)), Δτ-scaled
-  bool hessian_coupled = false;  ///< H has non-zero off-diagonal blocks (exact Hessian); else block diagonal
+  bool hessian_coupled = false;  ///< H has non-zero off-diagonal blocks (exact Hessian, coupling terms)
   Matrix H;    ///< Lagrangian Hessian: Gauss-Newton cost Hessian (block diagonal, each cost depends on one
                ///< variable), plus β^T ∇²ID Δτ in the (q, v, a) block with the exact Hessian
   Matrix dID;  ///< [ID_q, ID_v, ID_a], n x 3n
@@ -78,6 +83,13 @@ void stateEquationResidual(const Robot& robot, const Solution& s, int i, double 
 /// per stage: a single Data stays in cache, while one per stage would be streamed from memory).
 void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& robot_data,
                    StageKKTData& data, LQStage& lq, bool exact_hessian = false, double barrier = 0);
+
+/// The evaluation of stage i < N (or the terminal stage) at the same iterate for barrier ε + Δε, from the one
+/// at ε: the inequalities' ε terms and the condensed gradient, nothing else depends on ε.
+void shiftStageBarrier(const Problem& problem, int i, const Solution& s, StageKKTData& data, LQStage& lq,
+                       double barrier, double delta);
+void shiftTerminalBarrier(const Problem& problem, const Solution& s, StageKKTData& data, LQTerminal& terminal,
+                          double barrier, double delta);
 
 /// Terminal stage: φ, its derivatives and (8); the terminal cost H_N, h_N of the LQ subproblem.
 void evaluateTerminal(const Problem& problem, const Solution& s, RobotData& robot_data, StageKKTData& data,
