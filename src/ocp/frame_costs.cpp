@@ -128,16 +128,19 @@ void FrameVelocityCost::residualJacobian(CostData& data, const Robot& robot, Rob
   // World axes: v_w = R v_l with R = R(q). Along a tangent step w, R(q ⊕ w) = R exp([J_ω w]×) to first
   // order, with J_ω the frame's angular Jacobian in its own axes (= ∂ω_l/∂v), so
   // ∂v_w/∂q = R (∂v_l/∂q - [v_l]× J_ω) per 3-row block, and ∂v_w/∂v = R ∂v_l/∂v.
-  const Eigen::Matrix3d R = robot_data.pin.oMf[frame_].rotation();
+  // Column by column on 3-vectors (GCC 12 warns falsely on Eigen's packet loads in 3 x 3 by 3 x n products).
+  const Eigen::Matrix3d& R = robot_data.pin.oMf[frame_].rotation();
   d.local_velocity = pinocchio::getFrameVelocity(model, robot_data.pin, frame_, pinocchio::LOCAL).toVector();
-  const auto J_omega = d.local.block(3, n, 3, n);
-  for (int block = 0; block < 2; ++block) {
-    const Eigen::Vector3d w = d.local_velocity.segment<3>(3 * block);
-    auto rows = d.local.middleRows(3 * block, 3);
-    rows.leftCols(n).noalias() -= pinocchio::skew(w) * J_omega;
+  const Eigen::Vector3d v_lin = d.local_velocity.head<3>(), omega = d.local_velocity.tail<3>();
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Vector3d J_omega = d.local.col(n + j).tail<3>();  // column j of ∂ω_l/∂v
+    d.local.col(j).head<3>() -= v_lin.cross(J_omega);
+    d.local.col(j).tail<3>() -= omega.cross(J_omega);
   }
-  d.J.topRows(3).noalias() = R * d.local.topRows(3);
-  d.J.bottomRows(3).noalias() = R * d.local.bottomRows(3);
+  for (int j = 0; j < 2 * n; ++j) {
+    d.J.col(j).head<3>() = R * d.local.col(j).head<3>();
+    d.J.col(j).tail<3>() = R * d.local.col(j).tail<3>();
+  }
 }
 
 }  // namespace kido
