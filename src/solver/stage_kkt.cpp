@@ -51,9 +51,10 @@ StageKKTData::~StageKKTData() = default;
 
 namespace {
 
-/// Zeroes what the costs accumulate into. Each cost writes only its own variable's diagonal block of H, so
-/// only those are cleared (the full 4n x 4n Hessian is 16 blocks), or only the diagonal if nothing else is
-/// ever written, unless the exact inverse-dynamics Hessian has filled the coupled (q, v, a) block since.
+/// Zeroes what the costs accumulate into. On the fixed-base path most costs write only their own variable's
+/// diagonal block of H, so only those are cleared (the full 4n x 4n Hessian is 16 blocks), or only the
+/// diagonal if nothing else is ever written; all of H if some term couples variables (hessian_coupled) or the
+/// exact inverse-dynamics Hessian filled the (q, v, a) block. The contact path clears written_blocks.
 void resetCostDerivatives(int n, int num_variables, StageKKTData& data) {
   data.g.setZero();
   if (data.contact) {  // the contact path's costs and constraints may couple variables: their blocks
