@@ -10,7 +10,6 @@ StageInequalityData::StageInequalityData(const std::vector<ConstraintPtr>& const
     data.push_back(c->createData());
     offset.push_back(m);
     m += c->dimension();
-    block_diagonal = block_diagonal && c->hasBlockDiagonalGramian();
     couples_controls = couples_controls || c->couplesControls();
   }
   g = residual = sigma = nu_constant = Jdy = Vector::Zero(m);

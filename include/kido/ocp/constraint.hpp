@@ -32,10 +32,13 @@ class Inequality {
   virtual bool dependsOnControls() const = 0;
   /// true if J^T D J couples u with (q, v, a): the condensing then needs the general form of (21).
   virtual bool couplesControls() const { return false; }
-  /// true if J^T D J only touches the diagonal blocks of the stage Hessian (one variable per row).
-  virtual bool hasBlockDiagonalGramian() const { return false; }
   /// The variables whose rows and columns addWeightedGramian writes (all, unless a constraint says less).
   virtual unsigned hessianVariables() const { return kAllStageVariables; }
+  /// true if J^T D J only touches one diagonal block of the stage Hessian (g depends on one variable).
+  bool hasBlockDiagonalGramian() const {
+    const unsigned v = hessianVariables();
+    return v != 0 && (v & (v - 1)) == 0;
+  }
 
   virtual std::unique_ptr<ConstraintData> createData() const;
   /// data.g = g(y).
@@ -80,7 +83,6 @@ class BoxConstraint : public Inequality {
   bool dependsOnControls() const override {
     return variable_ == StageVariable::a || variable_ == StageVariable::u;
   }
-  bool hasBlockDiagonalGramian() const override { return true; }
   unsigned hessianVariables() const override { return variableBit(variable_); }
   void calc(ConstraintData& data, const Robot& robot, const StagePoint& y) const override;
   void addJacobianTransposeTimes(const ConstraintData& data, const ConstVectorRef& w, double scale,

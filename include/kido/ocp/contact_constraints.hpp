@@ -10,11 +10,9 @@ namespace kido {
 
 /// For contact k (its force block found through StagePoint::force_offsets, so one object serves every
 /// stage at which the contact is active), with the force f_s = Rᵀ f in the surface frame R (z the normal):
-///   f_n >= 0 and |f_t1|, |f_t2| <= (μ / √2) f_n  (a pyramid inscribed in the cone |f_t| <= μ f_n)      (5
-///   rows)
+///   f_n >= 0 and |f_t1|, |f_t2| <= (μ / √2) f_n  (5 rows: a pyramid inscribed in |f_t| <= μ f_n)
 /// and for Surface6D, whose wrench is in the contact frame (R = I, the sole's z is the normal), also
-///   |CoP_x| <= X, |CoP_y| <= Y  with CoP = (-τ_y, τ_x) / f_n, i.e. |τ_y| <= X f_n, |τ_x| <= Y f_n      (4
-///   rows)
+///   |CoP_x| <= X, |CoP_y| <= Y  with CoP = (-τ_y, τ_x) / f_n, i.e. |τ_y| <= X f_n, |τ_x| <= Y f_n  (4 rows)
 /// For Point3D, R is the rotation of the contact's reference placement (identity: a horizontal ground).
 class ContactWrenchCone : public Inequality {
  public:

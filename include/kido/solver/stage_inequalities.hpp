@@ -19,8 +19,7 @@ struct StageInequalityData {
   std::vector<std::unique_ptr<ConstraintData>> data;  ///< one per constraint
   std::vector<int> offset;                            ///< first row of each constraint in the stacked vectors
   int m = 0;                                          ///< scalar inequalities of the stage
-  bool block_diagonal = true;     ///< J^T D J only touches diagonal blocks of the stage Hessian (boxes)
-  bool couples_controls = false;  ///< J^T D J couples u with (q, v, a)
+  bool couples_controls = false;                      ///< J^T D J couples u with (q, v, a)
 
   Vector g;                 ///< stacked g(y)
   Vector residual;          ///< g + s, (7)
