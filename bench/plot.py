@@ -1,10 +1,11 @@
 """Plots a JSON of bench/ and prints its tables (bench/run.sh calls it after every run).
 
-Usage: python bench/plot.py JSON [--out-prefix PREFIX] [--table]. Sweep: PREFIX_threads<k>.png, bars of the time
-per iteration per robot, N, solver and the floor (whiskers IQR); --table: BENCHMARKS.md's table and goals.
+Usage: python bench/plot.py JSON [--out-prefix PREFIX] [--table]. Sweep and legged: PREFIX_threads<k>.png, bars
+of the time per iteration per robot, N, solver and the floor (whiskers IQR); --table: BENCHMARKS.md's table (and
+the sweep's goals).
 Robustness: PREFIX.png, log10 of each trial's optimality measure per iteration, a panel per solver (kido: KKT
 error; crocoddyl: its stop value |d_0 + d_1/2|: compare shapes, not levels). Constrained (--table): the
-per-state table. PREFIX: next to the JSON, fig1 or robustness_fig2 (+ _quick).
+per-state table. PREFIX: next to the JSON, fig1, legged or robustness_fig2 (+ _quick).
 """
 
 import argparse
@@ -59,8 +60,10 @@ def sweep_bars(data, threads, out):
             med = [it_ms(c, name) if c else np.nan for c in found]
             spread = [solver(c, name)["iter_ms"] if c and name != "floor" else None for c in found]
             iqr = [(m - s["q1"], s["q3"] - m) if s else (0, 0) for m, s in zip(med, spread)]
-            label = "floor N(RNEA+dRNEA)" if name == "floor" else name
-            offset = (k - (len(COLOURS) - 1) / 2) * width
+            label, offset = (
+                "floor N(RNEA+dRNEA)" if name == "floor" else name,
+                (k - (len(COLOURS) - 1) / 2) * width,
+            )
             ax.bar(x + offset, med, width, yerr=np.transpose(iqr), label=label, color=colour, capsize=2)
         ax.set_xticks(x, [f"{r}\n{nv} DOF" for r, nv in robots])
         ax.set(yscale="log", ylabel="ms per iteration (log scale)", title=f"N = {N}, {threads} thread(s)")
@@ -158,7 +161,7 @@ def main():
     kind = data["benchmark"].split("_")[0]
     stem = {"sweep": "fig1", "robustness": "robustness_fig2"}.get(kind, kind)
     prefix = args.out_prefix or str(args.json.parent / (stem + ("_quick" if data["mode"] == "quick" else "")))
-    if kind == "sweep":
+    if kind in ("sweep", "legged"):
         for threads in data["settings"]["threads"]:
             sweep_bars(data, threads, f"{prefix}_threads{threads}.png")
     if kind == "robustness":

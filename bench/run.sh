@@ -5,7 +5,7 @@
 #   bash bench/run.sh                 # the Fig. 1 sweep (~10 min): build/bench/bench_sweep.json, fig1_*.png
 #   bash bench/run.sh --robustness    # Fig. 2, 200 trials: bench_robustness.json, robustness_fig2.png
 #   bash bench/run.sh --constrained   # the constrained arm (issue 4): bench_constrained.json
-#   bash bench/run.sh --legged        # ANYmal's posture problem (issue 10): bench_legged.json
+#   bash bench/run.sh --legged        # the sweep on ANYmal's posture problem (issue 10): bench_legged.json, legged_*.png
 #   bash bench/run.sh --quick         # the four quick modes (correctness checks): exit status 1 if one fails
 #   bash bench/run.sh --robots panda --horizons 50 --threads 1    # a subset; --help for every option
 # Environment: KIDO_VENV (default <repo>/.venv), KIDO_CMAKE_PREFIX, KIDO_BENCH_BUILD_DIR (default

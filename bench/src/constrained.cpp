@@ -2,7 +2,6 @@
 // Rows: kido with torque, velocity and position limits; kido with the torque limits; crocoddyl BoxFDDP with
 // that torque box (all crocoddyl can express), at its default th_stop and at 1e-14; kido without limits.
 #include <cstdio>
-#include <random>
 
 #include "problem.hpp"
 
@@ -26,7 +25,7 @@ Limits calibrate(const ProblemSpec& arm, unsigned seed) {
   const int n = robot.nv();
   Limits l{{}, {}, VectorXd::Zero(n), VectorXd::Zero(n), robot.gravityTorque(arm.q_ref).cwiseAbs()};
   KidoRunner unconstrained("", kidoProblem(arm, 50), {});
-  for (const State& s : drawStates(robot, 5, seed, kVScale, kMargin)) {
+  for (const State& s : drawStates(arm, 5, seed, kVScale, kMargin)) {
     const Solve r = unconstrained.solve(s);
     if (!r.converged) throw std::runtime_error("unconstrained calibration solve failed: " + r.reason);
     const kido::Solution sol = unconstrained.trajectory();
@@ -34,14 +33,10 @@ Limits calibrate(const ProblemSpec& arm, unsigned seed) {
     for (const VectorXd& v : sol.v) l.peak_velocity = l.peak_velocity.cwiseMax(v.cwiseAbs());
     l.gravity_peak = l.gravity_peak.cwiseMax(robot.gravityTorque(s.q0).cwiseAbs());
   }
-  std::mt19937 rng(seed + 1);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const VectorXd lo = robot.lowerPositionLimit(), hi = robot.upperPositionLimit();
-  for (int k = 0; k < 2000; ++k) {
-    VectorXd q(robot.nq());
-    for (int j = 0; j < robot.nq(); ++j) q[j] = lo[j] + unit(rng) * (hi[j] - lo[j]);
-    l.gravity_peak = l.gravity_peak.cwiseMax(robot.gravityTorque(q).cwiseAbs());
-  }
+  Random random(seed + 1);
+  for (int k = 0; k < 2000; ++k)
+    l.gravity_peak =
+        l.gravity_peak.cwiseMax(robot.gravityTorque(random.configuration(robot.model(), 1)).cwiseAbs());
   l.torque = (0.5 * l.peak_torque).cwiseMax(1.2 * l.gravity_peak);
   l.velocity = (0.6 * l.peak_velocity)
                    .cwiseMax(VectorXd::Constant(n, 1.25 * kVScale))
@@ -54,7 +49,7 @@ Limits calibrate(const ProblemSpec& arm, unsigned seed) {
 int runConstrained(Options& o) {
   Experiment e(o, "constrained", 300);
   const int states_count = o.get("states", e.quick ? 2 : 5), repeats = o.get("repeats", e.quick ? 2 : 20);
-  const ProblemSpec arm = makeArm("panda", e.robots_dir);
+  const ProblemSpec arm = makeSpec("panda", e.robots_dir);
   o.finish();
   if (!arm.robot) throw std::invalid_argument(arm.missing);
   printMachine(
@@ -62,7 +57,7 @@ int runConstrained(Options& o) {
            "states (seed %u), %d repeats, max %d iterations, 1 thread",
            e.mode(), states_count, e.seed, repeats, e.max_iterations));
   const Limits l = calibrate(arm, e.seed);
-  const std::vector<State> states = drawStates(*arm.robot, states_count, e.seed, kVScale, kMargin);
+  const std::vector<State> states = drawStates(arm, states_count, e.seed, kVScale, kMargin);
   for (const State& s : states)
     if ((s.v0.cwiseAbs().array() >= l.velocity.array()).any())
       throw std::runtime_error("an initial velocity is not strictly inside the velocity limits");

@@ -32,6 +32,10 @@ namespace {
 
 using namespace crocoddyl;
 using Dam = std::shared_ptr<DifferentialActionModelAbstract>;
+/// (a, b) in one vector: crocoddyl's states x = (q, v).
+VectorXd stack(const VectorXd& a, const VectorXd& b) {
+  return (VectorXd(a.size() + b.size()) << a, b).finished();
+}
 
 /// The spec's running and terminal models (crocoddyl adds its costs in the order of their names), with
 /// ActivationModelWeightedQuad of its weights; the integrator multiplies the running cost by dt. Inverse
@@ -51,13 +55,10 @@ std::pair<Dam, Dam> crocModels(const ProblemSpec& spec, int num_stages, bool inv
     auto activation = std::make_shared<ActivationModelWeightedQuad>(weights);
     sum.addCost(name, std::make_shared<CostModelResidual>(state, activation, residual), 1.0);
   };
-  VectorXd x_ref(model.nq + nv), w_x(2 * nv), w_terminal(2 * nv);
-  x_ref << spec.q_ref, VectorXd::Zero(nv);
-  w_x << spec.w_q, spec.w_v;
-  w_terminal << spec.w_q_terminal, spec.w_v_terminal;
-  const auto state_residual = std::make_shared<ResidualModelState>(state, x_ref, nu);
-  add(*running, "state", state_residual, w_x);
-  add(*terminal, "state", state_residual, w_terminal);
+  const auto state_residual =
+      std::make_shared<ResidualModelState>(state, stack(spec.q_ref, VectorXd::Zero(nv)), nu);
+  add(*running, "state", state_residual, stack(spec.w_q, spec.w_v));
+  add(*terminal, "state", state_residual, stack(spec.w_q_terminal, spec.w_v_terminal));
   if (spec.w_a.size())
     add(*running, "a", std::make_shared<ResidualModelJointAcceleration>(state, VectorXd::Zero(nv), nu),
         spec.w_a);
@@ -66,39 +67,38 @@ std::pair<Dam, Dam> crocModels(const ProblemSpec& spec, int num_stages, bool inv
     add(*running, "u", std::make_shared<ResidualModelJointEffort>(state, actuation, u_ref, nu), w_u);
   else
     add(*running, "u", std::make_shared<ResidualModelControl>(state, u_ref), w_u);
-  // The differential models on `running` and `terminal`: make(costs) for each.
-  auto both = [&](auto make) { return std::pair<Dam, Dam>{make(running), make(terminal)}; };
-  using FreeInv = DifferentialActionModelFreeInvDynamics;
-  using FreeFwd = DifferentialActionModelFreeFwdDynamics;
-  if (spec.contacts.empty() && inverse)
-    return both([&](auto costs) { return std::make_shared<FreeInv>(state, actuation, costs); });
-  if (spec.contacts.empty())
-    return both([&](auto costs) { return std::make_shared<FreeFwd>(state, actuation, costs); });
-  const kido::BaumgarteGains gains = kido::Problem(spec.robot, 1.0, num_stages).baumgarteGains();
-  pinocchio::Data data(model);
-  pinocchio::framesForwardKinematics(model, data, spec.q_contact);
-  auto contacts = std::make_shared<ContactModelMultiple>(state, nu);
-  const FrictionCone cone(Eigen::Matrix3d::Identity(), spec.mu, 4, true);  // inscribed pyramid, as kido's
-  const pinocchio::Force f_ref(Eigen::Vector3d(spec.f_ref), Eigen::Vector3d::Zero());
-  for (const std::string& frame : spec.contacts) {
-    const auto id = model.getFrameId(frame);
-    contacts->addContact(frame, std::make_shared<ContactModel3D>(state, id, data.oMf[id].translation(),
-                                                                 pinocchio::LOCAL_WORLD_ALIGNED, nu,
-                                                                 Eigen::Vector2d(gains.k_p, gains.k_v)));
-    add(*running, frame + "_f",
-        std::make_shared<ResidualModelContactForce>(state, id, f_ref, 3, nu, !inverse), spec.w_f);
-    const auto cone_residual =
-        std::make_shared<ResidualModelContactFrictionCone>(state, id, cone, nu, !inverse);
-    const auto barrier =
-        std::make_shared<ActivationModelQuadraticBarrier>(ActivationBounds(cone.get_lb(), cone.get_ub()));
-    running->addCost(frame + "_cone", std::make_shared<CostModelResidual>(state, barrier, cone_residual),
-                     10.0);
+  std::shared_ptr<ContactModelMultiple> contacts;
+  if (!spec.contacts.empty()) {
+    const kido::BaumgarteGains gains = kido::Problem(spec.robot, 1.0, num_stages).baumgarteGains();
+    pinocchio::Data data(model);
+    pinocchio::framesForwardKinematics(model, data, spec.q_contact);
+    contacts = std::make_shared<ContactModelMultiple>(state, nu);
+    const FrictionCone cone(Eigen::Matrix3d::Identity(), spec.mu, 4, true);  // inscribed pyramid, as kido's
+    const pinocchio::Force f_ref(Eigen::Vector3d(spec.f_ref), Eigen::Vector3d::Zero());
+    for (const std::string& frame : spec.contacts) {
+      const auto id = model.getFrameId(frame);
+      contacts->addContact(frame, std::make_shared<ContactModel3D>(state, id, data.oMf[id].translation(),
+                                                                   pinocchio::LOCAL_WORLD_ALIGNED, nu,
+                                                                   Eigen::Vector2d(gains.k_p, gains.k_v)));
+      add(*running, frame + "_f",
+          std::make_shared<ResidualModelContactForce>(state, id, f_ref, 3, nu, !inverse), spec.w_f);
+      const auto cone_residual =
+          std::make_shared<ResidualModelContactFrictionCone>(state, id, cone, nu, !inverse);
+      const auto barrier =
+          std::make_shared<ActivationModelQuadraticBarrier>(ActivationBounds(cone.get_lb(), cone.get_ub()));
+      running->addCost(frame + "_cone", std::make_shared<CostModelResidual>(state, barrier, cone_residual),
+                       10.0);
+    }
   }
-  using ContactInv = DifferentialActionModelContactInvDynamics;
-  using ContactFwd = DifferentialActionModelContactFwdDynamics;
-  if (inverse)
-    return both([&](auto costs) { return std::make_shared<ContactInv>(state, actuation, contacts, costs); });
-  return both([&](auto costs) { return std::make_shared<ContactFwd>(state, actuation, contacts, costs); });
+  auto dam = [&](const std::shared_ptr<CostModelSum>& costs) -> Dam {
+    if (contacts && inverse)
+      return std::make_shared<DifferentialActionModelContactInvDynamics>(state, actuation, contacts, costs);
+    if (contacts)
+      return std::make_shared<DifferentialActionModelContactFwdDynamics>(state, actuation, contacts, costs);
+    if (inverse) return std::make_shared<DifferentialActionModelFreeInvDynamics>(state, actuation, costs);
+    return std::make_shared<DifferentialActionModelFreeFwdDynamics>(state, actuation, costs);
+  };
+  return {dam(running), dam(terminal)};
 }
 
 /// Counts iterations (crocoddyl calls its callbacks once at the end of each) and, if asked, records them:
@@ -146,8 +146,7 @@ class CrocRunner : public Runner {
   }
 
   Solve solve(const State& x) override {
-    VectorXd x0(x.q0.size() + x.v0.size());
-    x0 << x.q0, x.v0;
+    const VectorXd x0 = stack(x.q0, x.v0);
     problem_->set_x0(x0);
     const std::vector<VectorXd> xs(spec_.num_stages + 1, x0);
     const std::vector<VectorXd> us = problem_->quasiStatic_xs(std::vector<VectorXd>(spec_.num_stages, x0));
@@ -165,10 +164,8 @@ class CrocRunner : public Runner {
     s.iterations = c.count, s.cost = solver_->get_cost(), s.stop = solver_->get_stop(), s.history = c.history;
     const bool capped = s.iterations >= spec_.max_iterations;
     s.status = s.threw ? "exception" : s.converged ? "converged" : capped ? "max_iterations" : "stopped";
-    if (!s.threw)
-      s.reason = s.converged ? "solve() returned true (feasible and stop < th_stop)"
-                 : capped    ? "iteration cap without meeting its stopping test"
-                             : "solve() returned false before the cap (regularisation at reg_max)";
+    if (!s.threw && !s.converged)  // before the cap: regularisation at reg_max
+      s.reason = capped ? "iteration cap without meeting its stopping test" : "solve() returned false";
     for (const auto* vs : {&solver_->get_xs(), &solver_->get_us()})
       for (const VectorXd& v : *vs) s.healthy = s.healthy && v.allFinite();
     if (spec_.record) s.extra["stop_definition_mismatch"] = c.stop_mismatch;
@@ -180,8 +177,7 @@ class CrocRunner : public Runner {
   }
 
   kido::Solution trajectory() const override {
-    const int nq = problem_->get_runningModels()[0]->get_state()->get_nq(),
-              nv = problem_->get_runningModels()[0]->get_state()->get_nv();
+    const int nq = spec_.problem->robot->nq(), nv = spec_.problem->robot->nv();
     kido::Solution sol(nq, nv, spec_.num_stages);
     for (int i = 0; i <= spec_.num_stages; ++i) {
       sol.q[i] = solver_->get_xs()[i].head(nq), sol.v[i] = solver_->get_xs()[i].tail(nv);
@@ -192,8 +188,7 @@ class CrocRunner : public Runner {
 
   double cost(const kido::Solution& t) override {
     std::vector<VectorXd> xs;
-    for (std::size_t i = 0; i < t.q.size(); ++i)
-      xs.push_back((VectorXd(t.q[i].size() + t.v[i].size()) << t.q[i], t.v[i]).finished());
+    for (std::size_t i = 0; i < t.q.size(); ++i) xs.push_back(stack(t.q[i], t.v[i]));
     return problem_->calc(xs, method_ == CrocMethod::Intro ? t.a : t.u);
   }
 
@@ -219,8 +214,7 @@ double crocAbaMismatch(const ProblemSpec& arm, int samples, unsigned seed) {
   Random random(seed);
   double worst = 0;
   for (int k = 0; k < samples; ++k) {
-    VectorXd x(model.nq + model.nv);
-    x << random.configuration(model, 3), random.uniform(model.nv, 5);
+    const VectorXd q = random.configuration(model, 3), x = stack(q, random.uniform(model.nv, 5));
     const VectorXd u = random.uniform(model.nv, 20);
     dam->calc(data, x, u);
     const double err = (data->xout - pinocchio::aba(model, pin, x.head(model.nq), x.tail(model.nv), u))

@@ -4,11 +4,10 @@
 
 #include "harness.hpp"
 
-namespace bench {  // the experiments: sweep.cpp, robustness.cpp, constrained.cpp, legged.cpp
-int runSweep(Options& options);
+namespace bench {  // the experiments: sweep.cpp (and --legged), robustness.cpp, constrained.cpp
+int runSweep(Options& options, bool legged);
 int runRobustness(Options& options);
 int runConstrained(Options& options);
-int runLegged(Options& options);
 }  // namespace bench
 
 const char* const kUsage =
@@ -21,8 +20,8 @@ const char* const kUsage =
                 [--profile-N 50] [--profile-solves 200]: one solver's solves on the first robot for perf/callgrind
  --robustness   the Fig. 2 trials: --trials 200 (quick: 5), max 300 iterations, --urdf PATH
  --constrained  the constrained arm: --states 5 --repeats 20 (quick: 2, 2), max 300 iterations
- --legged       ANYmal's posture problem: the sweep's timing options, --horizons 20,50 --threads 1,2 --states 5
-                --repeats 20, max 300 iterations (quick: N = 20, 1 thread, 1 state, 1 repeat)
+ --legged       the sweep on the Fig. 3 posture problem: its options, but --robots anymal --horizons 20,50
+                --repeats 20 --max-iterations 300 --v-scale 0.2 (from standing); quick: cells at N = 20
 Every run checks correctness, never timing: exit status 1 if a check fails, 2 on bad arguments.
 )";
 
@@ -39,8 +38,8 @@ int main(int argc, char** argv) {
   try {
     if (options.flag("robustness")) return bench::runRobustness(options);
     if (options.flag("constrained")) return bench::runConstrained(options);
-    if (options.flag("legged")) return bench::runLegged(options);
-    return bench::runSweep(options);
+    if (options.flag("legged")) return bench::runSweep(options, true);
+    return bench::runSweep(options, false);
   } catch (const std::invalid_argument& e) {
     return std::cerr << "bench: " << e.what() << "\n" << kUsage, 2;
   } catch (const std::exception& e) {

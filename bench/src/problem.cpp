@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <fstream>
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
@@ -16,21 +17,43 @@ namespace {
 struct RobotSpec {
   const char *name, *urdf;  ///< urdf: below example-robot-data's robots/ (iiwa: given)
   std::vector<std::string> locked;
-  int nv;
 };
 const std::vector<std::string> kBaxterLocked = {"head_pan", "l_gripper_l_finger_joint",
                                                 "l_gripper_r_finger_joint", "r_gripper_l_finger_joint",
                                                 "r_gripper_r_finger_joint"};
 const RobotSpec kRobots[] = {  // Talos: 2x6 legs, 2 torso, 2x7 arms, 2 grippers, 2 head joints
-    {"panda", "panda_description/urdf/panda.urdf", {"panda_finger_joint1", "panda_finger_joint2"}, 7},
-    {"iiwa", "", {}, 7},
-    {"baxter", "baxter_description/urdf/baxter.urdf", kBaxterLocked, 14},
-    {"talos", "talos_data/robots/talos_reduced.urdf", {}, 32}};
+    {"panda", "panda_description/urdf/panda.urdf", {"panda_finger_joint1", "panda_finger_joint2"}},
+    {"iiwa", "", {}},
+    {"baxter", "baxter_description/urdf/baxter.urdf", kBaxterLocked},
+    {"talos", "talos_data/robots/talos_reduced.urdf", {}}};
+
+/// ANYmal B on a free-flyer at its SRDF's "standing" pose, four point feet held where they stand; the base
+/// target 5 cm forward, 3 cm lower. Weights as kido.legged.posture_problem: configuration 100 (base) and 1
+/// (joints), x10 at the end; velocity 0.1 (10 at the end), acceleration 1e-2, actuated torques 1e-3, forces
+/// 1e-5 towards the weight split; friction cones mu = 0.5; kido also has the joint limits.
+ProblemSpec makeLegged(const std::string& robots_dir) {
+  ProblemSpec l;
+  const std::string dir = robots_dir + "/anymal_b_simple_description/";
+  l.name = "anymal", l.urdf = dir + "robots/anymal.urdf";
+  l.robot = std::make_shared<kido::Robot>(kido::Robot::fromUrdfFile(l.urdf, {}, {}, true));
+  l.robot->loadReferenceConfigurations(dir + "srdf/anymal.srdf");
+  l.q_contact = l.q_ref = l.robot->referenceConfiguration("standing");
+  l.q_ref.head<3>() += Eigen::Vector3d(0.05, 0.0, -0.03);
+  const int n = l.robot->nv();
+  l.w_q = VectorXd::Ones(n), l.w_q.head<6>().setConstant(100.0), l.w_v = VectorXd::Constant(n, 0.1);
+  l.w_q_terminal = 10 * l.w_q, l.w_v_terminal = 100 * l.w_v, l.w_a = VectorXd::Constant(n, 1e-2);
+  l.u_ref = VectorXd::Zero(n), l.w_u = VectorXd::Constant(n, 1e-3), l.w_u.head<6>().setZero();
+  l.contacts = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"};
+  l.f_ref = VectorXd::Zero(3), l.f_ref[2] = 9.81 * pinocchio::computeTotalMass(l.robot->model()) / 4.0;
+  l.w_f = VectorXd::Constant(3, 1e-5), l.mu = 0.5, l.joint_limits = true;
+  return l;
+}
 
 }  // namespace
 
-ProblemSpec makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf,
-                    const std::string& urdf) {
+ProblemSpec makeSpec(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf,
+                     const std::string& urdf) {
+  if (name == "anymal") return makeLegged(robots_dir);
   const RobotSpec* spec =
       std::find_if(std::begin(kRobots), std::end(kRobots), [&](auto& r) { return r.name == name; });
   if (spec == std::end(kRobots)) throw std::invalid_argument("unknown robot " + name);
@@ -44,7 +67,6 @@ ProblemSpec makeArm(const std::string& name, const std::string& robots_dir, cons
   }
   arm.robot = std::make_shared<kido::Robot>(kido::Robot::fromUrdfFile(arm.urdf, arm.locked_joints));
   const int n = arm.robot->nv();
-  if (n != spec->nv) throw std::runtime_error(strf("%s: %d DOF, expected %d", name.c_str(), n, spec->nv));
   arm.q_ref = VectorXd::NullaryExpr(n, [](Eigen::Index j) { return j % 2 ? M_PI / 2 : 0.0; });
   arm.q_ref = arm.q_ref.cwiseMax(arm.robot->lowerPositionLimit()).cwiseMin(arm.robot->upperPositionLimit());
   arm.u_ref = arm.robot->gravityTorque(arm.q_ref);
@@ -93,14 +115,17 @@ VectorXd Random::configuration(const pinocchio::Model& m, double unbounded_scale
   return q;
 }
 
-std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed, double v_scale,
+std::vector<State> drawStates(const ProblemSpec& spec, int count, unsigned seed, double v_scale,
                               double margin) {
+  const kido::Robot& robot = *spec.robot;
   Random random(seed);
   const VectorXd lo = robot.lowerPositionLimit().array() + margin,
                  hi = robot.upperPositionLimit().array() - margin;
   std::vector<State> states;
   for (int k = 0; k < count; ++k) {
-    const VectorXd q = random.uniform(robot.nv(), 1.0).cwiseMax(lo).cwiseMin(hi);
+    const VectorXd q = spec.contacts.empty()
+                           ? VectorXd(random.uniform(robot.nv(), 1.0).cwiseMax(lo).cwiseMin(hi))
+                           : spec.q_contact;
     states.push_back({q, random.uniform(robot.nv(), v_scale)});
   }
   return states;

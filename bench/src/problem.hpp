@@ -27,9 +27,10 @@ struct ProblemSpec {
 /// The arms (the paper's costs (28)/(29)): the references q_ref_j = 0 (j even), pi/2 (j odd) clipped into
 /// the joint limits, u_ref = g(q_ref); every weight 1 but 1e-3 on u, no a cost, no contacts, no limits. panda
 /// (7 DOF), iiwa (7, from `iiwa_urdf`), baxter (14), talos (32): example-robot-data's URDFs in `robots_dir`
-/// (or `urdf`), fixed base, joints locked at the neutral configuration.
-ProblemSpec makeArm(const std::string& name, const std::string& robots_dir, const std::string& iiwa_urdf = "",
-                    const std::string& urdf = "");
+/// (or `urdf`), fixed base, joints locked at the neutral configuration. anymal: the paper's Fig. 3 posture
+/// problem (problem.cpp).
+ProblemSpec makeSpec(const std::string& name, const std::string& robots_dir,
+                     const std::string& iiwa_urdf = "", const std::string& urdf = "");
 /// kido's problem: costs in the order above (running and terminal apart), then the contacts' friction cones
 /// and the joint limits.
 std::shared_ptr<kido::Problem> kidoProblem(const ProblemSpec& spec, int num_stages);
@@ -43,8 +44,8 @@ struct Random {
   std::uniform_real_distribution<double> unit{-1.0, 1.0};
 };
 /// `count` states from mt19937(seed), each nv draws of q uniform in [-1, 1] clipped into the limits shrunk by
-/// `margin`, then nv of v uniform in [-v_scale, v_scale].
-std::vector<State> drawStates(const kido::Robot& robot, int count, unsigned seed, double v_scale,
+/// `margin` (with contacts: q_contact, no draw), then nv of v uniform in [-v_scale, v_scale].
+std::vector<State> drawStates(const ProblemSpec& spec, int count, unsigned seed, double v_scale,
                               double margin = 0);
 
 /// kido::Solver, initialised as in the paper (q_i = q0, v_i = v0, a_i = u_i = 0, multipliers 0).

@@ -9,7 +9,7 @@ namespace bench {
 int runRobustness(Options& o) {
   Experiment e(o, "robustness", 300);
   const int trials = o.get("trials", e.quick ? 5 : 200);
-  const ProblemSpec arm = makeArm("panda", e.robots_dir, "", o.get<std::string>("urdf", ""));
+  const ProblemSpec arm = makeSpec("panda", e.robots_dir, "", o.get<std::string>("urdf", ""));
   o.finish();
   if (!arm.robot) throw std::invalid_argument(arm.missing + "; or pass --urdf path/to/panda.urdf");
 
@@ -32,18 +32,16 @@ int runRobustness(Options& o) {
 
   // Trial t starts from mt19937(seed + t).
   std::vector<State> states;
-  for (int t = 0; t < trials; ++t) states.push_back(drawStates(*arm.robot, 1, e.seed + t, 10.0).front());
+  for (int t = 0; t < trials; ++t) states.push_back(drawStates(arm, 1, e.seed + t, 10.0).front());
   printMachine(
       strf("kido robustness (the paper's Fig. 2): panda (7 DOF), costs (28)/(29), T = 1 s, N = 50; %s mode, "
            "%d trials (seeds %u + t), max %d iterations, 1 thread",
            e.mode(), trials, e.seed, e.max_iterations));
 
+  // crocoddyl's costs are kido's: the sweep checks that on this spec (makeSpec("panda")), one builder for
+  // both.
   Checks& checks = e.checks;
-  auto compareCost = [&](double croc, double kido) {
-    const double rel = std::abs(croc - kido) / std::max(std::abs(kido), 1e-300);
-    checks.atMost("crocoddyl's cost vs kido's at the same trajectory (relative)", 1e-12, rel);
-  };
-  auto after = [&](const Runner& solver, std::size_t k, std::size_t t, Solve& s) {
+  auto after = [&](const Runner& solver, std::size_t k, std::size_t, Solve& s) {
     if (k >= kido_count) {
       const double stop = s.extra.at("stop_definition_mismatch");
       return checks.atMost("crocoddyl get_stop() vs |d_0 + d_1/2| from get_d() (relative)", 1e-12, stop);
@@ -59,14 +57,9 @@ int runRobustness(Options& o) {
     checks.atMost("converged kido trials: |(q, v) - aba explicit-Euler rollout of u|_inf", kRolloutTolerance,
                   r.rollout);
     if (k > 0) return;
-    // crocoddyl's cost at kido's solution, and at kido's initial guess (q0, v0, u = a = 0: kido's iterate 0).
-    compareCost(solvers[kido_count]->cost(solution), s.cost);
-    kido::Solution guess = solution;
-    for (VectorXd& q : guess.q) q = states[t].q0;
-    for (VectorXd& v : guess.v) v = states[t].v0;
-    for (auto* xs : {&guess.a, &guess.u})
-      for (VectorXd& x : *xs) x.setZero();
-    compareCost(solvers[kido_count]->cost(guess), s.history.front().cost);
+    const double croc = solvers[kido_count]->cost(solution);  // crocoddyl's cost at kido's solution
+    const double gap = std::abs(croc - s.cost) / std::max(std::abs(s.cost), 1e-300);
+    checks.atMost("crocoddyl's cost vs kido's at the same trajectory (relative)", 1e-12, gap);
   };
   e.timing.warmup = false;
   e.cells = {runCell({"panda", 7, 50, 1, states}, solvers, e.timing, nullptr, after)};

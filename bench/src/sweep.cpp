@@ -1,6 +1,10 @@
-// The Fig. 1 speed sweep (issue 3): kido (with and without line search) against crocoddyl 3.2.1's FDDP, DDP
-// and Intro (its inverse-dynamics formulation) on fixed-base robots of 7, 14 and 32 DOF, N = 50/100, 1/2
-// threads, each cell with its dynamics floor; correctness checks per robot and over the cells; --profile.
+// The speed sweeps on grids of cells (horizons x threads), each cell with its dynamics floor; correctness
+// checks per robot and over the cells; --profile. The Fig. 1 sweep (issue 3): kido (with and without line
+// search) against crocoddyl 3.2.1's FDDP, DDP and Intro (its inverse-dynamics formulation) on fixed-base
+// robots of 7, 14 and 32 DOF, N = 50/100. --legged (issue 10): the same solvers on the paper's Fig. 3 posture
+// problem, ANYmal on four point contacts, N = 20/50: crocoddyl on its contact forward and inverse dynamics,
+// with the same costs as far as it expresses them; it has no hard inequalities, so its friction cones are
+// quadratic-barrier costs and it has no joint limits.
 #include <strings.h>
 
 #include <cstdio>
@@ -11,17 +15,19 @@ namespace bench {
 
 namespace {
 
-/// The experiment: which robots, sizes and thread counts, how many states and repeats.
+/// The experiment: which robots, sizes and thread counts, how many states and repeats; --legged: other
+/// defaults.
 struct Sweep : Experiment {
-  explicit Sweep(Options& o) : Experiment(o, "sweep", 100) {
-    robots = o.get("robots", std::vector<std::string>{"panda", "iiwa", "baxter", "talos"});
-    const bool horizons_given = o.flag("horizons");  // else quick mode's cells: N = 50 only
-    check_horizons = o.get("horizons", std::vector<int>{50, 100});
-    horizons = quick && !horizons_given ? std::vector<int>{50} : check_horizons;
+  Sweep(Options& o, bool legged) : Experiment(o, legged ? "legged" : "sweep", legged ? 300 : 100) {
+    const std::vector<std::string> arms = {"panda", "iiwa", "baxter", "talos"};
+    robots = o.get("robots", legged ? std::vector<std::string>{"anymal"} : arms);
+    const bool horizons_given = o.flag("horizons");  // else quick mode's cells: the first horizon only
+    check_horizons = o.get("horizons", legged ? std::vector<int>{20, 50} : std::vector<int>{50, 100});
+    horizons = quick && !horizons_given ? std::vector<int>{check_horizons.front()} : check_horizons;
     threads = o.get("threads", std::vector<int>{1, 2});
-    states = o.get("states", quick ? 1 : 5);  // initial states per robot
-    v_scale = o.get("v-scale", 10.0);         // v0 uniform in [-10, 10], as in the paper
-    readTiming(o, 30);
+    states = o.get("states", quick ? 1 : 5);          // initial states per robot
+    v_scale = o.get("v-scale", legged ? 0.2 : 10.0);  // v0 in [-10, 10] as in the paper; ANYmal: standing
+    readTiming(o, legged ? 20 : 30);
   }
   std::vector<std::string> robots;
   std::vector<int> check_horizons;
@@ -84,18 +90,16 @@ void checkArm(const ProblemSpec& arm, Sweep& s, const State& x, bool negative_co
   }
 }
 
-/// kido (defaults) converged everywhere (kido-noLS's misses are notes: pure Gauss-Newton converges linearly);
-/// the final costs are within the O(dt) gap between the discretisations (7.5% x 50 / N) of FDDP's.
+/// kido (defaults) converged everywhere (kido-noLS's misses are only printed: pure Gauss-Newton converges
+/// linearly); the final costs are within the O(dt) gap between the discretisations (7.5% x 50 / N) of FDDP's.
 void checkCell(const Cell& c, Checks& checks) {
   for (std::size_t i = 0; i < c.states.size(); ++i)
     for (const std::string name : {"kido", "kido-noLS"}) {
       const Solve &r = c.of(name).solves[i], &fddp = c.of("FDDP").solves[i];
       const std::string miss = strf("%s N=%d thr=%d %s state %zu: not converged (%s)", c.name.c_str(), c.N,
                                     c.threads, name.c_str(), i, r.status.c_str());
-      if (name == "kido")
+      if (name == "kido")  // kido-noLS's misses: in printCell's lines
         checks.require("every kido solve converged (1 = a miss)", r.converged, r.converged ? "" : miss);
-      else if (!r.converged)
-        std::printf("  note: %s\n", miss.c_str());
       const double gap = std::abs(r.cost - fddp.cost) / std::abs(fddp.cost);
       if (fddp.converged)
         checks.atMost(
@@ -104,52 +108,57 @@ void checkCell(const Cell& c, Checks& checks) {
     }
 }
 
-/// --profile SOLVER (any case; intro: Intro-invdyn): only that solver's solves (1 thread) on the first robot,
-/// for perf/callgrind.
+/// --profile SOLVER (any case; intro: Intro-invdyn): `solves` solves of only that solver (1 thread) on the
+/// first robot, round its states, for perf/callgrind.
 void profile(const ProblemSpec& arm, const Sweep& s, const std::string& which, int N, int solves) {
-  const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
-  for (auto& runner : bench::solvers(arm, N, 1, s.max_iterations)) {
-    auto intro = [](const std::string& name) { return strncasecmp(name.c_str(), "intro", 5) == 0; };
-    if (strcasecmp(runner->name.c_str(), which.c_str()) && !(intro(runner->name) && intro(which))) continue;
-    long iterations = 0;
-    const auto start = Clock::now();
-    for (int i = 0; i < solves; ++i) iterations += runner->solve(states[i % states.size()]).iterations;
-    return (void)std::printf("profile %s on %s, N=%d: %d solves, %ld iterations, %.4f ms per iteration\n",
-                             which.c_str(), arm.name.c_str(), N, solves, iterations,
-                             msSince(start) / std::max(1L, iterations));
-  }
-  throw std::invalid_argument("--profile takes kido|kido-noLS|fddp|ddp|intro");
+  Runners one;
+  auto is = [](const Runner& r, const std::string& n) { return !strcasecmp(r.name.c_str(), n.c_str()); };
+  for (auto& runner : solvers(arm, N, 1, s.max_iterations))
+    if (is(*runner, which) || is(*runner, which + "-invdyn")) one.push_back(std::move(runner));
+  if (one.empty()) throw std::invalid_argument("--profile takes kido|kido-noLS|fddp|ddp|intro");
+  const int repeats = (solves + s.states - 1) / s.states;
+  runCell({arm.name, arm.robot->nv(), N, 1, drawStates(arm, s.states, s.seed, s.v_scale)}, one,
+          {false, repeats, repeats, 0, 0});
 }
 
 }  // namespace
 
-int runSweep(Options& o) {
-  Sweep s(o);
+int runSweep(Options& o, bool legged) {
+  Sweep s(o, legged);
   const std::string which = o.get<std::string>("profile", ""), iiwa = o.get<std::string>("iiwa-urdf", "");
   const int profile_N = o.get("profile-N", 50), profile_solves = o.get("profile-solves", 200);
   o.finish();
   std::vector<ProblemSpec> arms;
   std::vector<std::string> skipped;
   for (const std::string& name : s.robots) {
-    ProblemSpec arm = makeArm(name, s.robots_dir, iiwa);
+    ProblemSpec arm = makeSpec(name, s.robots_dir, iiwa);
     if (arm.robot) arms.push_back(arm);
     if (!arm.robot) skipped.push_back(name + ": " + arm.missing);
   }
   if (arms.empty()) throw std::invalid_argument("no robot to run (see --robots, --robots-dir)");
   if (!which.empty()) return profile(arms.front(), s, which, profile_N, profile_solves), 0;
   printMachine(
-      strf("kido benchmark sweep (the paper's Fig. 1): kido vs crocoddyl FDDP, DDP and Intro; %s mode, "
-           "%d state(s) per robot, T = 1 s",
-           s.mode(), s.states));
+      strf("kido %s: kido vs crocoddyl FDDP, DDP and Intro; %s mode, %d state(s) per robot, v0 in "
+           "[-%g, %g], T = 1 s",
+           legged ? "legged benchmark (the paper's Fig. 3 posture problem)" : "benchmark sweep (Fig. 1)",
+           s.mode(), s.states, s.v_scale, s.v_scale));
   for (const std::string& k : skipped) std::printf("skipped  : %s\n", k.c_str());
   std::vector<J> cases;
   for (const ProblemSpec& arm : arms) {
-    const std::vector<State> states = drawStates(*arm.robot, s.states, s.seed, s.v_scale);
-    checkArm(arm, s, states.front(), &arm == &arms.front());
+    const std::vector<State> states = drawStates(arm, s.states, s.seed, s.v_scale);
+    // crocoddyl's contact dynamics is not aba, and a common trajectory has no contact forces.
+    if (arm.contacts.empty()) checkArm(arm, s, states.front(), &arm == &arms.front());
     cases.push_back(arm.json());
+    auto passive = [&](const Runner& kido, std::size_t k, std::size_t, Solve&) {
+      if (k > 0 || !arm.robot->hasFloatingBase()) return;
+      double worst = 0;
+      for (const VectorXd& u : kido.trajectory().u) worst = std::max(worst, u.head<6>().norm());
+      s.checks.atMost("kido: torques on the free-flyer, |u_base| max over stages", 1e-8, worst);
+    };
     const std::size_t first = s.cells.size();
-    s.grid(arm.name, arm.robot->model(), states,
-           [&](int N, int t) { return solvers(arm, N, t, s.max_iterations); });
+    s.grid(
+        arm.name, arm.robot->model(), states,
+        [&](int N, int t) { return solvers(arm, N, t, s.max_iterations); }, passive);
     for (std::size_t c = first; c < s.cells.size(); ++c) checkCell(s.cells[c], s.checks);
   }
   const Timing& t = s.timing;
@@ -157,8 +166,8 @@ int runSweep(Options& o) {
       J().add("T", 1.0, "horizons", s.horizons, "threads", s.threads, "states", s.states, "v_scale",
               s.v_scale, "seed", s.seed, "max_iterations", s.max_iterations, "repeats",
               std::vector<int>{t.min_repeats, t.max_repeats}, "budget_s", t.budget_s);
-  return s.finish(J().add("benchmark", "sweep_fig1", "mode", s.mode(), "settings", settings, "skipped",
-                          skipped, "cases", cases));
+  return s.finish(J().add("benchmark", legged ? "legged_fig3" : "sweep_fig1", "mode", s.mode(), "settings",
+                          settings, "skipped", skipped, "cases", cases));
 }
 
 }  // namespace bench
