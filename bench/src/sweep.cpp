@@ -91,20 +91,23 @@ void checkArm(const ProblemSpec& arm, Sweep& s, const State& x, bool negative_co
 }
 
 /// kido (defaults) converged everywhere (kido-noLS's misses are only printed: pure Gauss-Newton converges
-/// linearly); the final costs are within the O(dt) gap between the discretisations (7.5% x 50 / N) of FDDP's.
-void checkCell(const Cell& c, Checks& checks) {
+/// linearly); the final costs are within the O(dt) gap between the discretisations (7.5% x 50 / N) of FDDP's,
+/// or with contacts of Intro's (FDDP on crocoddyl's contact forward dynamics stops at costs up to 15x
+/// kido's).
+void checkCell(const Cell& c, Checks& checks, bool contacts) {
+  const std::string reference = contacts ? "Intro-invdyn" : "FDDP";
   for (std::size_t i = 0; i < c.states.size(); ++i)
     for (const std::string name : {"kido", "kido-noLS"}) {
-      const Solve &r = c.of(name).solves[i], &fddp = c.of("FDDP").solves[i];
+      const Solve &r = c.of(name).solves[i], &ref = c.of(reference).solves[i];
       const std::string miss = strf("%s N=%d thr=%d %s state %zu: not converged (%s)", c.name.c_str(), c.N,
                                     c.threads, name.c_str(), i, r.status.c_str());
       if (name == "kido")  // kido-noLS's misses: in printCell's lines
         checks.require("every kido solve converged (1 = a miss)", r.converged, r.converged ? "" : miss);
-      const double gap = std::abs(r.cost - fddp.cost) / std::abs(fddp.cost);
-      if (fddp.converged)
-        checks.atMost(
-            strf("kido and kido-noLS vs FDDP final cost, N=%d (explicit vs semi-implicit Euler)", c.N),
-            0.075 * 50 / c.N, gap);
+      const double gap = std::abs(r.cost - ref.cost) / std::abs(ref.cost);
+      if (ref.converged)
+        checks.atMost(strf("kido and kido-noLS vs %s final cost, N=%d (explicit vs semi-implicit Euler)",
+                           reference.c_str(), c.N),
+                      0.075 * 50 / c.N, gap);
     }
 }
 
@@ -159,7 +162,8 @@ int runSweep(Options& o, bool legged) {
     s.grid(
         arm.name, arm.robot->model(), states,
         [&](int N, int t) { return solvers(arm, N, t, s.max_iterations); }, passive);
-    for (std::size_t c = first; c < s.cells.size(); ++c) checkCell(s.cells[c], s.checks);
+    for (std::size_t c = first; c < s.cells.size(); ++c)
+      checkCell(s.cells[c], s.checks, !arm.contacts.empty());
   }
   const Timing& t = s.timing;
   const J settings =
