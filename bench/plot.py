@@ -1,10 +1,11 @@
 """Plots a JSON of bench/ and prints its tables (bench/run.sh calls it after every run).
 
-Usage: python bench/plot.py JSON [--out-prefix PREFIX] [--table]. Sweep: PREFIX_threads<k>.png, bars of the time
-per iteration per robot, N, solver and the floor (whiskers IQR); --table: BENCHMARKS.md's table and goals.
+Usage: python bench/plot.py JSON [--out-prefix PREFIX] [--table]. Sweep and legged: PREFIX_threads<k>.png, bars
+of the time per iteration per robot, N, solver and the floor (whiskers IQR); --table: BENCHMARKS.md's table (and
+the sweep's goals).
 Robustness: PREFIX.png, log10 of each trial's optimality measure per iteration, a panel per solver (kido: KKT
 error; crocoddyl: its stop value |d_0 + d_1/2|: compare shapes, not levels). Constrained (--table): the
-per-state table. PREFIX: next to the JSON, fig1 or robustness_fig2 (+ _quick).
+per-state table. PREFIX: next to the JSON, fig1, legged or robustness_fig2 (+ _quick).
 """
 
 import argparse
@@ -58,11 +59,12 @@ def sweep_bars(data, threads, out):
             found = [cells.get((robot, N, threads)) for robot, _ in robots]
             med = [it_ms(c, name) if c else np.nan for c in found]
             spread = [solver(c, name)["iter_ms"] if c and name != "floor" else None for c in found]
-            lo = [m - s["q1"] if s else 0 for m, s in zip(med, spread)]
-            hi = [s["q3"] - m if s else 0 for m, s in zip(med, spread)]
-            label = "floor N(RNEA+dRNEA)" if name == "floor" else name
-            offset = (k - (len(COLOURS) - 1) / 2) * width
-            ax.bar(x + offset, med, width, yerr=[lo, hi], label=label, color=colour, capsize=2)
+            iqr = [(m - s["q1"], s["q3"] - m) if s else (0, 0) for m, s in zip(med, spread)]
+            label, offset = (
+                "floor N(RNEA+dRNEA)" if name == "floor" else name,
+                (k - (len(COLOURS) - 1) / 2) * width,
+            )
+            ax.bar(x + offset, med, width, yerr=np.transpose(iqr), label=label, color=colour, capsize=2)
         ax.set_xticks(x, [f"{r}\n{nv} DOF" for r, nv in robots])
         ax.set(yscale="log", ylabel="ms per iteration (log scale)", title=f"N = {N}, {threads} thread(s)")
         ax.grid(axis="y", alpha=0.3)
@@ -73,46 +75,39 @@ def sweep_bars(data, threads, out):
     save(fig, out)
 
 
-def sweep_table(data):
-    header = "robot|nv|N|thr|reps|kido iter ms, median [IQR] (min–max)|kido-noLS|FDDP|DDP|Intro|floor|"
-    header += "kido/FDDP|kido/floor|kido iters|kido solve ms|FDDP iters|FDDP solve ms|load"
+def cell_table(data):  # the sweep's and ANYmal's, a column per solver; the sweep's goals
+    names = [s["solver"] for s in data["cells"][0]["solvers"]]
+    against = [n for n in names if not n.startswith("kido")] + ["floor"]
+    header = "robot|nv|N|thr|reps|kido iter ms, median [IQR] (min–max); iters; solve ms".split("|")
+    header += [f"{n} iter ms; iters; solve ms" for n in names[1:]] + ["floor"]
+    header += [f"kido/{n}" for n in against] + ["load"]
     rows = []
     for c in data["cells"]:
-        k, f = solver(c, "kido"), solver(c, "FDDP")
-        spread = "{median:.3f} [{q1:.3f}–{q3:.3f}] ({min:.3f}–{max:.3f})".format(**k["iter_ms"])
-        others = [f"{it_ms(c, s):.3f}" for s in ("kido-noLS", "FDDP", "DDP", "Intro-invdyn", "floor")]
-        ratios = [f"**{it_ms(c, 'kido') / it_ms(c, s):.2f}×**" for s in ("FDDP", "floor")]
-        its = [
-            (f"{min(col(s, 'iterations'))}–{max(col(s, 'iterations'))}", f"{s['solve_ms']['median']:.1f}")
-            for s in (k, f)
-        ]
-        solves = [*its[0], *its[1]]
-        head = [c["case"], c["nv"], c["N"], c["threads"], c["repeats"], spread]
-        rows.append(head + others + ratios + solves + [c["load_average_start"].split()[0]])
-    return table(header.split("|"), rows)
+        kido = "{median:.3f} [{q1:.3f}–{q3:.3f}] ({min:.3f}–{max:.3f})".format(**c["solvers"][0]["iter_ms"])
+        times = [kido] + [f"{it_ms(c, n):.3f}" for n in names[1:]]
+        for k, s in enumerate(c["solvers"]):  # iterations: min–max over the states
+            its = col(s, "iterations")
+            times[k] += f"; {min(its)}–{max(its)}; {s['solve_ms']['median']:.1f}"
+        ratios = [f"**{it_ms(c, 'kido') / it_ms(c, n):.2f}×**" for n in against]
+        head = [c["case"], c["nv"], c["N"], c["threads"], c["repeats"]]
+        rows.append(head + times + [f"{c['floor_ms']:.3f}"] + ratios + [c["load_average_start"].split()[0]])
+    goals = "\n\n" + sweep_goals(data) if data["benchmark"].startswith("sweep") else ""
+    return table(header, rows) + goals
 
 
 def sweep_goals(data):
     """The speed goals of issue 3 on the medians of the time per iteration (reported, never asserted)."""
     one = {(c["case"], c["N"]): c for c in data["cells"] if c["threads"] == 1}
-    goals = [  # (goal, bound, cell predicate, kido's time divided by this solver's, "1thread": kido's own)
-        ("kido <= 0.35x FDDP per iteration, 1 thread", 0.35, lambda c: c["threads"] == 1, "FDDP"),
-        (
-            "kido <= 1.5x the floor, 7 DOF, N = 50, 1 thread",
-            1.5,
-            lambda c: c["nv"] == 7 and c["N"] == 50,
-            "floor",
-        ),
-        ("kido on 2 threads faster than on 1, N = 100", 1, lambda c: c["N"] == 100, "1thread"),
+    seven = [c for c in one.values() if c["nv"] == 7 and c["N"] == 50]
+    two = [c for c in data["cells"] if c["threads"] == 2 and c["N"] == 100 and (c["case"], 100) in one]
+    goals = [  # (goal, bound, its cells, what kido's time in a cell is divided by)
+        ("kido <= 0.35x FDDP per iteration, 1 thread", 0.35, one.values(), lambda c: it_ms(c, "FDDP")),
+        ("kido <= 1.5x the floor, 7 DOF, N = 50, 1 thread", 1.5, seven, lambda c: it_ms(c, "floor")),
+        ("kido on 2 threads faster than on 1, N = 100", 1, two, lambda c: it_ms(one[c["case"], 100], "kido")),
     ]
     lines = []
-    for goal, bound, wanted, other in goals:
-        cells = [c for c in data["cells"] if wanted(c) and (c["threads"] == 2) == (other == "1thread")]
-        cells = [c for c in cells if other != "1thread" or (c["case"], c["N"]) in one]
-        ref = [
-            it_ms(one[(c["case"], c["N"])], "kido") if other == "1thread" else it_ms(c, other) for c in cells
-        ]
-        values = [it_ms(c, "kido") / r for c, r in zip(cells, ref)]
+    for goal, bound, cells, reference in goals:
+        values = [it_ms(c, "kido") / reference(c) for c in cells]
         text = ", ".join(f"{c['case']} N={c['N']} {v:.2f}" for c, v in zip(cells, values))
         lines.append(f"{'MET' if all(v <= bound for v in values) else 'NOT'} {goal}: {text}")
     return "\n".join(lines)
@@ -123,12 +118,10 @@ def robustness_plot(data, out):
     fig, axes = plt.subplots(1, len(solvers), figsize=(4.2 * len(solvers), 4.2), squeeze=False)
     for ax, s in zip(axes[0], solvers):
         outcomes = col(s, "outcome")
-        for t in sorted(
-            range(len(outcomes)), key=lambda t: list(OUTCOMES).index(outcomes[t])
-        ):  # failures on top
-            measures = takewhile(
-                lambda v: v is not None, s["solves"][t]["history"]["measure"]
-            )  # null: non-finite
+        rank = [list(OUTCOMES).index(o) for o in outcomes]
+        for t in sorted(range(len(outcomes)), key=rank.__getitem__):  # failures on top
+            history = s["solves"][t]["history"]["measure"]
+            measures = takewhile(lambda v: v is not None, history)  # null: non-finite
             ys, colour = [math.log10(max(abs(v), 1e-16)) for v in measures], OUTCOMES[outcomes[t]]
             failed = outcomes[t] != "converged"
             ax.plot(range(len(ys)), ys, color=colour, linewidth=0.7, alpha=0.8 if failed else 0.35)
@@ -150,18 +143,12 @@ def constrained_table(data):
     lines = []
     for i, (torque, box) in enumerate(zip(by["kido, torque limits"], by["crocoddyl BoxFDDP, torque box"])):
         runs = [r["solves"][i] for r in rows]
-        cells = [
-            f"{r['iterations']}{'' if r['converged'] else ' (not conv.)'} / {r['cost']:.4f}" for r in runs
-        ]
+        row = [f"{r['iterations']}{'' if r['converged'] else ' (not conv.)'} / {r['cost']:.4f}" for r in runs]
         excess = by["kido, no limits (reference)"][i]["extra"]["violation_torque"]
         gap = f"{100 * (box['cost'] / torque['cost'] - 1):+.2f}%"
-        lines.append([i, *cells, gap, f"{excess:.2f}", f"{box['extra']['violation_velocity']:.3f}"])
-    extra = [
-        "BoxFDDP cost vs kido torque",
-        "unconstrained torque excess (N m)",
-        "BoxFDDP velocity viol. (rad/s)",
-    ]
-    return "per state: iterations / final cost\n\n" + table(["state", *by, *extra], lines)
+        lines.append([i, *row, gap, f"{excess:.2f}", f"{box['extra']['violation_velocity']:.3f}"])
+    extra = "BoxFDDP cost vs kido torque|unconstrained torque excess (N m)|BoxFDDP velocity viol. (rad/s)"
+    return "per state: iterations / final cost\n\n" + table(["state", *by, *extra.split("|")], lines)
 
 
 def main():
@@ -174,13 +161,14 @@ def main():
     kind = data["benchmark"].split("_")[0]
     stem = {"sweep": "fig1", "robustness": "robustness_fig2"}.get(kind, kind)
     prefix = args.out_prefix or str(args.json.parent / (stem + ("_quick" if data["mode"] == "quick" else "")))
-    if kind == "sweep":
+    if kind in ("sweep", "legged"):
         for threads in data["settings"]["threads"]:
             sweep_bars(data, threads, f"{prefix}_threads{threads}.png")
     if kind == "robustness":
         robustness_plot(data, f"{prefix}.png")
-    if args.table and kind in ("sweep", "constrained"):
-        print(sweep_table(data) + "\n\n" + sweep_goals(data) if kind == "sweep" else constrained_table(data))
+    tables = {"sweep": cell_table, "constrained": constrained_table, "legged": cell_table}
+    if args.table and kind in tables:
+        print(tables[kind](data))
 
 
 if __name__ == "__main__":
