@@ -135,11 +135,14 @@ void bindSolver(nb::module_& m) {
               o.barrier_update = BarrierUpdate::Monotone;
             else if (v == "fixed")
               o.barrier_update = BarrierUpdate::Fixed;
+            else if (v == "adaptive")
+              o.barrier_update = BarrierUpdate::Adaptive;
             else
-              throw std::invalid_argument("kido.SolverOptions.barrier_update: 'monotone' or 'fixed', got '" +
-                                          v + "'");
+              throw std::invalid_argument(
+                  "kido.SolverOptions.barrier_update: 'monotone', 'fixed' or 'adaptive', got '" + v + "'");
           },
-          "'monotone' (Fiacco–McCormick, default) or 'fixed' (ε = barrier_init, e.g. MPC).")
+          "'monotone' (Fiacco–McCormick, default), 'fixed' (ε = barrier_init, e.g. MPC) or 'adaptive'\n"
+          "(Mehrotra's probing at every iteration: one more Riccati solve per iteration).")
       .def_rw("barrier_init", &SolverOptions::barrier_init, "Interior point: ε at the start of solve().")
       .def_rw("barrier_kkt_factor", &SolverOptions::barrier_kkt_factor)
       .def_rw("barrier_decrease", &SolverOptions::barrier_decrease)
@@ -159,7 +162,7 @@ void bindSolver(nb::module_& m) {
   nb::class_<PyResult>(m, "SolverResult", "Outcome of Solver.solve(): status, statistics and trajectories.")
       .def_prop_ro(
           "status", [](const PyResult& r) { return std::string(toString(r.result.status)); },
-          "'converged', 'max_iterations', 'line_search_failed' or 'numerical_failure'.")
+          "'converged', 'max_iterations', 'line_search_failed', 'numerical_failure' or 'infeasible'.")
       .def_prop_ro("converged", [](const PyResult& r) { return r.result.converged(); })
       .def_prop_ro("reason", [](const PyResult& r) { return r.result.reason; })
       .def_prop_ro("iterations", [](const PyResult& r) { return r.result.iterations; })
@@ -175,9 +178,10 @@ void bindSolver(nb::module_& m) {
           "Largest violation of an inequality g(y) <= 0 at the result (0 when all hold).")
       .def_ro("s", &PyResult::s, "Slacks of the inequalities per stage (N+1 arrays).")
       .def_ro("nu", &PyResult::nu, "Duals of the inequalities per stage (N+1 arrays).")
-      .def_ro("f", &PyResult::f,
-              "Contact forces per running stage (N arrays): the active contacts' blocks in declaration order\n"
-              "(point: force in world axes; surface: force and torque in the contact frame).")
+      .def_ro(
+          "f", &PyResult::f,
+          "Contact forces per running stage (N arrays): the active contacts' blocks in declaration order\n"
+          "(point: force in world axes; surface: force and torque in the contact frame).")
       .def_ro("mu", &PyResult::mu, "Multipliers of the equalities (5) per running stage (N arrays).")
       .def_prop_ro(
           "history", [](const PyResult& r) { return historyDict(r.result); },

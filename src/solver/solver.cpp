@@ -44,12 +44,22 @@ const char* toString(SolverStatus status) {
       return "line_search_failed";
     case SolverStatus::NumericalFailure:
       return "numerical_failure";
+    case SolverStatus::Infeasible:
+      return "infeasible";
   }
   return "unknown";
 }
 
 const char* toString(BarrierUpdate update) {
-  return update == BarrierUpdate::Monotone ? "monotone" : "fixed";
+  switch (update) {
+    case BarrierUpdate::Monotone:
+      return "monotone";
+    case BarrierUpdate::Fixed:
+      return "fixed";
+    case BarrierUpdate::Adaptive:
+      return "adaptive";
+  }
+  return "unknown";
 }
 
 void SolverOptions::check() const {
@@ -92,7 +102,7 @@ Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
   initial_x0_ = Vector::Zero(2 * n);
   scratch_ = Vector::Zero(n);
   reserveRobotData();
-  reason_.reserve(160);  // every reason fits: setting it never allocates
+  reason_.reserve(400);  // every reason fits: setting it never allocates
   barrier_ = options_.barrier_init;
   rebuildIfProblemChanged();
   initializeFromInitialState();
@@ -217,6 +227,33 @@ bool Solver::slacksValid() const {
     if (m > 0 && !(solution_.s[i].minCoeff() > 0 && solution_.nu[i].minCoeff() > 0)) return false;
   }
   return true;
+}
+
+bool Solver::initialStateViolatesFixedRows() {
+  // (3) fixes q_0 = q̄ and v_0 = v̄, so a stage-0 inequality of (q, v) alone is a fixed number: if the initial
+  // state violates it, no trajectory satisfies it. (Without this test the interior point only finds out by
+  // line-search failure: the residual g + s of such a row cannot shrink.)
+  const unsigned fixed = variableBit(StageVariable::q) | variableBit(StageVariable::v);
+  const auto& constraints = problem_->runningConstraints(0);
+  StageInequalityData& d = stages_[0]->ineq;
+  const Solution& x = solution_;
+  const StagePoint y{problem_->initialConfiguration(),    problem_->initialVelocity(), x.a[0], x.u[0], x.f[0],
+                     problem_->contacts().forceOffsets(0)};
+  for (std::size_t k = 0; k < constraints.size(); ++k) {
+    if ((constraints[k]->hessianVariables() & ~fixed) != 0) continue;
+    constraints[k]->calc(*d.data[k], problem_->robot(), y);
+    Eigen::Index row = 0;
+    const double excess = d.data[k]->g.size() > 0 ? d.data[k]->g.maxCoeff(&row) : 0.0;
+    if (!(excess > options_.kkt_tolerance)) continue;  // NaN: left to the KKT error's finiteness test
+    char msg[400];
+    std::snprintf(msg, sizeof msg,
+                  "the initial state violates %s at stage 0 by %.3g (its row %d), and (3) fixes q_0, v_0 to "
+                  "it: start inside the bounds, or apply them from stage 1 on (addRunningConstraint(c, i))",
+                  constraints[k]->name().c_str(), excess, static_cast<int>(row));
+    reason_.assign(msg);
+    return true;
+  }
+  return false;
 }
 
 void Solver::setBarrier(double barrier) {
@@ -391,6 +428,33 @@ void Solver::updateBarrier() {
   }
 }
 
+void Solver::probeBarrier() {
+  // Mehrotra's probing: the affine-scaling direction (ε = 0, same linearisation) predicts the average
+  // complementarity μ_aff one step could reach; ε = σ μ with σ = (μ_aff / μ)³ centres the step as much as
+  // that prediction says is needed. Only the ε terms change between the two directions (shiftBarrier).
+  double complementarity = 0;
+  int m = 0;
+  for (std::size_t i = 0; i < stages_.size(); ++i) {
+    complementarity += solution_.s[i].dot(solution_.nu[i]);
+    m += stages_[i]->ineq.m;
+  }
+  if (m == 0) return;
+  const double mu = complementarity / m, previous = barrier_;
+  shiftBarrier(0.0);
+  if (!computeDirection()) return shiftBarrier(previous);
+  double alpha_primal = 1, alpha_dual = 1, affine = 0;
+  for (std::size_t i = 0; i < stages_.size(); ++i) {
+    alpha_primal = std::min(alpha_primal, kido::fractionToBoundary(solution_.s[i], direction_.ds[i], 1.0));
+    alpha_dual = std::min(alpha_dual, kido::fractionToBoundary(solution_.nu[i], direction_.dnu[i], 1.0));
+  }
+  for (std::size_t i = 0; i < stages_.size(); ++i)
+    affine += (solution_.s[i] + alpha_primal * direction_.ds[i])
+                  .dot(solution_.nu[i] + alpha_dual * direction_.dnu[i]);
+  const double sigma = std::pow(std::max(affine / m, 0.0) / mu, 3);
+  const double barrier_min = options_.kkt_tolerance / 10, barrier_max = 1e3 * options_.barrier_init;
+  shiftBarrier(std::clamp(sigma * mu, barrier_min, barrier_max));
+}
+
 void Solver::shiftBarrier(double barrier) {
   // The stages were last evaluated at solution_ with barrier_: only their ε terms change.
   const int N = problem_->numStages();
@@ -441,6 +505,30 @@ bool Solver::safeguardDuals() {
   return changed;
 }
 
+bool Solver::describeNonFinite(const char* what) {
+  // The first stage whose measures are not finite, and which of them: where a NaN or inf came from.
+  for (std::size_t i = 0; i < stages_.size(); ++i) {
+    const StageKKTData& st = *stages_[i];
+    const char* part = !std::isfinite(st.cost)             ? "cost"
+                       : !std::isfinite(st.primal_squared) ? "dynamics residual (2)-(4)"
+                       : !std::isfinite(st.dual_squared)   ? "stationarity residual (8)-(11)"
+                       : !std::isfinite(st.ineq.residual_squared + st.ineq.barrier_value)
+                           ? "inequality residual or barrier term"
+                           : nullptr;
+    if (!part) continue;
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "%s: stage %d has a non-finite %s (NaN or inf from the model, costs or limits)", what,
+                  static_cast<int>(i), part);
+    reason_.assign(msg);
+    return true;
+  }
+  if (std::isfinite(kkt_error_) && std::isfinite(barrier_kkt_error_)) return false;
+  reason_.assign(what);
+  reason_.append(": the initial-state residual (3) is not finite");
+  return true;
+}
+
 double Solver::merit(double rho) const { return cost_ + barrier_cost_ + rho * constraint_l1_; }
 
 double Solver::meritDirectionalDerivative(double rho) const {
@@ -483,13 +571,19 @@ double Solver::lineSearch(double& rho) {
   // Near the solution the merit decrease falls below round-off; a step that reduces the KKT error itself
   // is then accepted too (the second criterion of a filter on (merit, KKT error)).
   const double roundoff = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + std::abs(phi0));
+  trials_finite_ = false;
   for (double alpha = max_step_primal_; alpha >= options_.min_step; alpha *= options_.backtracking) {
     applyStep(problem_->robot(), solution_, direction_, alpha, max_step_dual_, trial_, scratch_);
     evaluateAt(trial_, exact_hessian_active_);
     const double phi = merit(rho);
+    // A trial with non-finite values is cut back even without line search (as Ipopt does): the iterate
+    // stays finite, so the solve can end on it and a warm start stays usable.
+    const bool finite = std::isfinite(phi) && std::isfinite(barrier_kkt_error_);
+    trials_finite_ = trials_finite_ || finite;
+    if (!finite) describeNonFinite("a trial step");
     const bool armijo = phi <= phi0 + options_.armijo * alpha * std::min(slope, 0.0) + roundoff;
     const bool kkt_decrease = barrier_kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
-    if (!options_.line_search || armijo || kkt_decrease) {
+    if (finite && (!options_.line_search || armijo || kkt_decrease)) {
       std::swap(solution_, trial_);
       if (safeguardDuals()) evaluateAt(solution_, exact_hessian_active_);
       return alpha;
@@ -510,6 +604,8 @@ SolverResult Solver::solve() {
   double rho = 0;
   const bool interior_point = problem_->hasInequalities();
   barrier_ = options_.barrier_init;
+  rebuildIfProblemChanged();
+  const bool infeasible_start = interior_point && initialStateViolatesFixedRows();
   evaluate();
   for (int k = 0;; ++k) {
     if (interior_point && options_.barrier_update == BarrierUpdate::Monotone) updateBarrier();
@@ -533,10 +629,19 @@ SolverResult Solver::solve() {
       evaluateAt(solution_, true);  // same iterate and residuals, now with β^T ∇²ID in the Hessian
     }
     stats.exact_hessian = exact_hessian_active_;
+    if (interior_point && options_.barrier_update == BarrierUpdate::Adaptive && !infeasible_start &&
+        std::isfinite(kkt) && kkt > options_.kkt_tolerance && k < options_.max_iterations) {
+      probeBarrier();
+      stats.barrier = barrier_;  // the ε of this iteration's step
+    }
     bool stop = true;
-    if (!std::isfinite(kkt)) {
+    if (infeasible_start) {
+      result.status = SolverStatus::Infeasible;
+      result.reason = reason_;
+    } else if (!std::isfinite(kkt) || !std::isfinite(cost_)) {
       result.status = SolverStatus::NumericalFailure;
-      result.reason = "the KKT residual is not finite (NaN or inf in the dynamics or costs)";
+      describeNonFinite("the iterate");
+      result.reason = reason_;
     } else if (kkt <= options_.kkt_tolerance) {
       result.status = SolverStatus::Converged;
       result.reason = "KKT error below tolerance";
@@ -553,7 +658,10 @@ SolverResult Solver::solve() {
     } else {
       stats.step_size = lineSearch(rho);
       stats.step_size_dual = interior_point && stats.step_size > 0 ? max_step_dual_ : 0.0;
-      if (stats.step_size == 0) {
+      if (stats.step_size == 0 && !trials_finite_) {
+        result.status = SolverStatus::NumericalFailure;
+        result.reason = reason_ + " at every step size down to min_step; the last finite iterate is kept";
+      } else if (stats.step_size == 0) {
         result.status = SolverStatus::LineSearchFailed;
         result.reason = "no step size above min_step decreases the merit function";
       } else {

@@ -416,7 +416,8 @@ TEST(Validation, Robot) {
 }
 
 // A free body (a URDF "floating" joint, nothing actuated, no contact): the passive-joint equality leaves it
-// in free fall, which the solver must reproduce: v_N = v_0 + T g along the world's z axis (identity attitude).
+// in free fall, which the solver must reproduce: v_N = v_0 + T g along the world's z axis (identity
+// attitude).
 TEST(FloatingBase, FreeBodyFallsFreely) {
   const std::string floating_base = R"(<robot name="floater">
     <link name="world"/>
@@ -506,6 +507,93 @@ TEST(Status, VelocityCostAloneMakesQwwPositiveDefinite) {
   Solver solver(problem);
   const SolverResult result = solver.solve();
   EXPECT_TRUE(result.converged()) << toString(result.status) << ": " << result.reason;
+}
+
+// (3) fixes v_0 = v̄: a velocity bound that v̄ violates at stage 0 cannot hold, and the solver says so before
+// iterating. The same bound from stage 1 on is feasible (a_0 is free, so v_1 can be anything) and converges.
+TEST(Status, InitialStateOutsideAStageZeroBoundIsInfeasible) {
+  const Vector v0 = exampleInitialVelocity();
+  const int n = static_cast<int>(v0.size());
+  const double bound = 0.5 * v0.cwiseAbs().maxCoeff();
+  ASSERT_GT(bound, 0);
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), v0);
+  const auto limits = std::make_shared<kido::VelocityLimits>(problem->robot(), Vector::Constant(n, -bound),
+                                                             Vector::Constant(n, bound));
+  problem->addRunningConstraint(limits);
+  Solver solver(problem);
+  const SolverResult result = solver.solve();
+  EXPECT_EQ(result.status, SolverStatus::Infeasible);
+  EXPECT_STREQ(kido::toString(result.status), "infeasible");
+  EXPECT_FALSE(result.converged());
+  EXPECT_EQ(result.iterations, 0);
+  EXPECT_NE(result.reason.find("violates VelocityLimits at stage 0 by"), std::string::npos) << result.reason;
+  EXPECT_EQ(solver.reason(), result.reason);
+
+  auto later = makeArmReachingProblem(exampleInitialConfiguration(), v0);
+  for (int i = 1; i < later->numStages(); ++i) later->addRunningConstraint(limits, i);
+  Solver feasible(later);
+  const SolverResult r = feasible.solve();
+  ASSERT_TRUE(r.converged()) << toString(r.status) << ": " << r.reason;
+  for (int i = 1; i < later->numStages(); ++i)
+    EXPECT_LE(feasible.solution().v[i].cwiseAbs().maxCoeff(), bound + 1e-8) << "stage " << i;
+}
+
+// 0.5 |v - v̄|² whose residual is NaN where v_0 (joint 0) differs from v̄_0, or, with nan_at_start, where it
+// equals it: a model that returns NaN away from (or at) the initial guess.
+class NaNVelocityCost : public kido::CostTerm {
+ public:
+  NaNVelocityCost(int n, Vector reference, bool nan_at_start)
+      : CostTerm("NaNVelocityCost", kido::StageVariable::v, n, Vector::Ones(n)),
+        reference_(std::move(reference)),
+        nan_at_start_(nan_at_start) {}
+
+ protected:
+  void residual(kido::CostData& data, const kido::Robot&, kido::RobotData&,
+                const kido::StagePoint& x) const override {
+    data.r = x.v - reference_;
+    if ((x.v[0] == reference_[0]) == nan_at_start_) data.r[0] = std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  Vector reference_;
+  bool nan_at_start_;
+};
+
+// Every trial step leaves the region where the model is finite: the solve ends with numerical_failure, says
+// where, and keeps the last finite iterate (a warm start stays usable), with and without line search.
+TEST(Status, NonFiniteTrialsEndTheSolveOnTheLastFiniteIterate) {
+  for (const bool line_search : {true, false}) {
+    auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity(), 10);
+    const int n = problem->robot().nv();
+    problem->addRunningCost(std::make_shared<NaNVelocityCost>(n, exampleInitialVelocity(), false));
+    SolverOptions options;
+    options.line_search = line_search;
+    Solver solver(problem, options);
+    const kido::Solution start = solver.solution();
+    const SolverResult result = solver.solve();
+    EXPECT_EQ(result.status, SolverStatus::NumericalFailure) << toString(result.status);
+    EXPECT_NE(result.reason.find("a trial step: stage 1 has a non-finite cost"), std::string::npos)
+        << result.reason;
+    EXPECT_NE(result.reason.find("the last finite iterate is kept"), std::string::npos) << result.reason;
+    EXPECT_TRUE(std::isfinite(result.cost) && std::isfinite(result.kkt_error));
+    for (int i = 0; i <= problem->numStages(); ++i) {
+      EXPECT_EQ(solver.solution().q[i], start.q[i]) << "stage " << i;
+      EXPECT_EQ(solver.solution().v[i], start.v[i]) << "stage " << i;
+    }
+  }
+}
+
+// A model that is NaN at the initial guess itself: numerical_failure at iteration 0, naming the stage.
+TEST(Status, NonFiniteInitialIterateIsANumericalFailure) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity(), 10);
+  const int n = problem->robot().nv();
+  problem->addRunningCost(std::make_shared<NaNVelocityCost>(n, exampleInitialVelocity(), true));
+  Solver solver(problem);
+  const SolverResult result = solver.solve();
+  EXPECT_EQ(result.status, SolverStatus::NumericalFailure);
+  EXPECT_EQ(result.iterations, 0);
+  EXPECT_NE(result.reason.find("the iterate: stage 0 has a non-finite cost"), std::string::npos)
+      << result.reason;
 }
 
 TEST(Status, MaxIterations) {

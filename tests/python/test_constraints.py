@@ -56,6 +56,19 @@ def test_tight_limits_hold_to_1e8_and_the_kkt_error_vanishes(tight):
     assert result.cost >= free.cost - 1e-12
 
 
+def test_adaptive_barrier_reaches_the_monotone_optimum(tight):
+    """Mehrotra's probing chooses another ε path; the optimum, the KKT conditions and the limits are the same."""
+    free, problem, result, u_max, v_max = tight
+    options = kido.SolverOptions()
+    options.max_iterations = 300
+    options.barrier_update = "adaptive"
+    assert options.barrier_update == "adaptive"
+    adaptive = kido.Solver(problem, options).solve()
+    assert adaptive.converged and adaptive.kkt_error <= 1e-8, (adaptive.status, adaptive.kkt_error)
+    assert abs(adaptive.cost - result.cost) <= 1e-6 * abs(result.cost), (adaptive.cost, result.cost)
+    assert np.all(np.abs(adaptive.u) <= u_max + 1e-8) and np.all(np.abs(adaptive.v[:-1]) <= v_max + 1e-8)
+
+
 def test_complementarity_vanishes_with_the_barrier(tight):
     _, _, result, _, _ = tight
     barrier = result.history["barrier"]
@@ -83,6 +96,18 @@ def test_constrained_solution_is_dynamically_consistent(robot, tight):
         np.testing.assert_allclose(a, result.a[i], atol=1e-6)
         q, v = q + problem.dt * v, v + problem.dt * a
     np.testing.assert_allclose(q, result.q[-1], atol=1e-6)
+
+
+def test_a_start_outside_a_stage_zero_bound_is_reported_infeasible(robot):
+    """(3) fixes q_0 and v_0 to the initial state: a bound on them at stage 0 that the start violates cannot
+    hold. kido says so before iterating, naming the constraint and the stage."""
+    q0 = np.clip(np.zeros(7), robot.lower_position_limit, robot.upper_position_limit)
+    q0[3] = robot.upper_position_limit[3] + 0.05
+    problem = paper.reaching_problem(robot, q0, np.zeros(7))
+    problem.add_running_constraint(kido.PositionLimits(robot))
+    result = kido.Solver(problem).solve()
+    assert result.status == "infeasible" and not result.converged and result.iterations == 0
+    assert "violates PositionLimits at stage 0 by 0.05" in result.reason, result.reason
 
 
 @pytest.mark.parametrize("seed", range(20))

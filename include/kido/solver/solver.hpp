@@ -14,13 +14,17 @@
 
 namespace kido {
 
-enum class SolverStatus { Converged, MaxIterations, LineSearchFailed, NumericalFailure };
+/// Infeasible: no trajectory satisfies the constraints (reason() says which and where).
+enum class SolverStatus { Converged, MaxIterations, LineSearchFailed, NumericalFailure, Infeasible };
 const char* toString(SolverStatus status);
 
 /// How the interior point's barrier ε evolves (only matters for problems with inequalities).
 enum class BarrierUpdate {
   Monotone,  ///< Fiacco–McCormick as in Ipopt: decrease ε once its barrier problem is solved to κ_ε ε
   Fixed,     ///< ε = barrier_init throughout (MPC with one Newton step per control period)
+  /// Mehrotra's probing at every iteration (Nocedal, Wächter & Waltz 2009): ε = σ sᵀν/m with the centering
+  /// σ from the affine-scaling step (one more Riccati solve per iteration).
+  Adaptive,
 };
 const char* toString(BarrierUpdate update);
 struct SolverOptions {
@@ -151,11 +155,14 @@ class Solver {
   bool contractsSlowly(const std::vector<IterationStats>& history) const;
   void initializeSlacks();
   bool slacksValid() const;
+  bool initialStateViolatesFixedRows();
   void updateBarrier();
+  void probeBarrier();
   void shiftBarrier(double barrier);  // to a new ε at the evaluated iterate
   void sumStageMeasures();            // KKT errors, cost, merit terms from the stages
   void fractionToBoundary();
   bool safeguardDuals();
+  bool describeNonFinite(const char* what);  // reason_ = which stage and measure are not finite
   double merit(double rho) const;
   double meritDirectionalDerivative(double rho) const;
   double lineSearch(double& rho);
@@ -177,6 +184,7 @@ class Solver {
   bool evaluated_ = false;  // the stages hold the evaluation at solution_ (evaluate() or solve() ran)
   double barrier_ = 0, barrier_kkt_error_ = 0, barrier_cost_ = 0, max_violation_ = 0;
   double max_step_primal_ = 1, max_step_dual_ = 1;  // fraction-to-boundary limits of the last direction
+  bool trials_finite_ = true;                       // the last line search met a trial with finite values
   double kkt_error_ = 0, primal_residual_ = 0, dual_residual_ = 0, cost_ = 0, constraint_l1_ = 0;
   std::string reason_;
 };
