@@ -20,9 +20,9 @@ stage by stage; a running constraint at stage 0 acts on the fixed v_0 = v̄, q_0
 constraints (v_N, q_N). Ipopt gets every q, v, a, u as a variable, the equalities as constraints and the boxes as
 variable bounds; both solvers start from kido's initial iterate (q_i = q̄, v_i = v̄, a_i = 0, u_i = 0).
 
-Instances (make_instance: seed → Instance, deterministic) are of six kinds, by seed % 10 (KIND_BY_DIGIT); the
-two "infeasible_*" kinds are infeasible by construction, "must_fall" and "swing_up" feasible by a certificate
-(a trajectory checked against every constraint), the others left to the oracle. compare() classifies a pair of
+Instances (make_instance: seed → Instance, deterministic) are of seven kinds, by seed % 10 (KIND_BY_DIGIT); the
+two "infeasible_*" kinds are infeasible by construction, "must_fall", "swing_up" and "tight_hold" feasible by a
+certificate (a trajectory checked against every constraint), the others left to the oracle. compare() classifies a pair of
 results (CLASSES); the issue's criterion (kido_passes) is: where Ipopt solves, kido converges to the same cost
 (1e-6 relative) or a lower one; where Ipopt detects infeasibility, kido reports "infeasible".
 """
@@ -405,15 +405,16 @@ def make_instance(seed: int) -> Instance:
     w_qN in [10, 1000], w_vN in [0.1, 100]), u_ref the gravity torque at q_ref (or 0, 1 time in 4). G_j below is
     joint j's largest gravity torque over [-π/2, π/2]^n (gravity_scale).
 
-    - reach: q̄ in [-1, 1]^n, v̄ 0 or in [-1, 1]^n, q_ref in [-1.5, 1.5]^n. Each box is present with probability
-      0.7 (torque: |u_j| <= (1.1..3) G_j, possibly asymmetric), 0.5 (velocity: |v_j| <= |v̄_j| + 0.3..3 from
-      stage 0, terminal 1/2) and 0.5 (position: q̄_j − 0.1..1.5 <= q_j <= q̄_j + 0.1..1.5, stages 0..N).
+    - reach: q̄ in [-1, 1]^n, v̄ 0 or in [-1, 1]^n, q_ref in [-2, 2]^n. Each box is present with probability
+      0.7 (torque: |u_j| <= (0.6..2.5) G_j, possibly asymmetric), 0.5 (velocity: |v_j| <= |v̄_j| + 0.2..2 from
+      stage 0, terminal 1/2) and 0.5 (position: q̄_j − 0.05..1 <= q_j <= q̄_j + 0.05..1, stages 0..N).
     - start_outside: as reach with every box, but q̄ 0.05..0.3 rad outside the position box on one joint (and
       v̄ 0.2..1 rad/s outside the velocity box on one joint, 1/2), the limits from stage k = 30..60 % of N;
       torque boxes 2..4 G_j, so that the arm can come back in time.
     - must_fall: at rest with the shoulder raised (|q̄_0| in [1.1, 1.6]), the shoulder's torque box 0.1..0.4 of
       its gravity torque at q̄: it cannot hold the arm, which must fall; wide position boxes (±3), no velocity
-      limit. Feasible: the passive rollout (u = 0) is checked against every constraint (the certificate).
+      limit. Feasible when one of the certificates satisfies every constraint: the passive rollout (u = 0) or
+      a computed-torque PD law towards hanging down saturated by the torque box (_fall_certificates).
     - swing_up: at rest hanging (q̄ near 0), q_ref with the shoulder at ±(1.5..2.5), the shoulder's torque box
       0.3..1.2 G_0, velocity box ±(3..6) from stage 0: a swing-up (pumping) for the small boxes. Feasible:
       staying at rest (u_i = g(q̄)) is checked against every constraint.
@@ -424,7 +425,7 @@ def make_instance(seed: int) -> Instance:
       on every stage 0..N, and joint j's torque box 0.2..0.5 of min |g_j| over the position box. Infeasible:
       summing u = M a + C v + g over the horizon, Σ Δτ M(q_i) a_i = M(q̄) v_N − O(δ v_s N) stays within
       |M| v_s + Δτ (ū + |g|) + O(δ v_s N), C v = O(v_s²), so Σ Δτ u_i ≈ Σ Δτ g(q_i) ≥ T min|g_j| would be
-      needed, against T · 0.5 min|g_j| available (with a margin of over 1/3 of T min|g_j| for these sizes).
+      needed, against T · 0.5 min|g_j| available (N >= 10: a margin of about T min|g_j| / 3).
     - tight_hold: as infeasible_hold, but joint j's torque box 1.02..1.3 of max |g_j| over the position box, and
       q_ref anywhere in [-1.5, 1.5]^n (it pulls the arm against the boxes). Feasible: staying at rest is checked
       against every constraint. A narrow feasible set: the interior point's slacks start near zero.

@@ -243,7 +243,9 @@ def test_kido_and_ipopt_agree_on_simple_instances(make):
 KIDO_FAILS_TODAY = {
     46: "must_fall: creeps for 300 iterations (merit steps 2^-5, barrier stuck at 1.5e-4, KKT error growing) "
     "towards a worse local optimum (49.44 vs Ipopt's 42.09)",
-    146: "must_fall: converges to a worse local optimum (+2.6 % cost)",
+    146: "must_fall: converges to a worse KKT point (+2.6 % cost; Ipopt restarted there leaves it for its optimum)",
+    210: "reach, infeasible per Ipopt: kido has no 'infeasible' status; numerical_failure after 59 iterations "
+    "(Q_ww not positive definite under the exact Hessian)",
 }
 NO_INFEASIBLE_STATUS = "kido has no 'infeasible' status yet: it stops with line_search_failed"
 
