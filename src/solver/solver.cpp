@@ -571,15 +571,19 @@ double Solver::lineSearch(double& rho) {
   // Near the solution the merit decrease falls below round-off; a step that reduces the KKT error itself
   // is then accepted too (the second criterion of a filter on (merit, KKT error)).
   const double roundoff = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + std::abs(phi0));
-  trials_finite_ = false;
+  bool finite_trial = false;
+  nonfinite_trials_only_ = false;  // also when no step size is tried (fraction to the boundary < min_step)
   for (double alpha = max_step_primal_; alpha >= options_.min_step; alpha *= options_.backtracking) {
     applyStep(problem_->robot(), solution_, direction_, alpha, max_step_dual_, trial_, scratch_);
     evaluateAt(trial_, exact_hessian_active_);
     const double phi = merit(rho);
     // A trial with non-finite values is cut back even without line search (as Ipopt does): the iterate
     // stays finite, so the solve can end on it and a warm start stays usable.
-    const bool finite = std::isfinite(phi) && std::isfinite(barrier_kkt_error_);
-    trials_finite_ = trials_finite_ || finite;
+    // (The model's measures, not phi: the penalty ρ may overflow on its own when multipliers blow up.)
+    const bool finite =
+        std::isfinite(cost_ + barrier_cost_ + constraint_l1_) && std::isfinite(barrier_kkt_error_);
+    finite_trial = finite_trial || finite;
+    nonfinite_trials_only_ = !finite_trial;
     if (!finite) describeNonFinite("a trial step");
     const bool armijo = phi <= phi0 + options_.armijo * alpha * std::min(slope, 0.0) + roundoff;
     const bool kkt_decrease = barrier_kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
@@ -658,7 +662,7 @@ SolverResult Solver::solve() {
     } else {
       stats.step_size = lineSearch(rho);
       stats.step_size_dual = interior_point && stats.step_size > 0 ? max_step_dual_ : 0.0;
-      if (stats.step_size == 0 && !trials_finite_) {
+      if (stats.step_size == 0 && nonfinite_trials_only_) {
         result.status = SolverStatus::NumericalFailure;
         result.reason = reason_ + " at every step size down to min_step; the last finite iterate is kept";
       } else if (stats.step_size == 0) {

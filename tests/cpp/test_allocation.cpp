@@ -364,11 +364,15 @@ TEST(Allocation, InteriorPointIterationsAllocateNothing) {
     }
   });
   EXPECT_EQ(iteration.count, 0) << iteration;
-  SolverResult r;
-  const Allocations a = countAllocations([&] { r = solver.solve(); });
-  ASSERT_TRUE(r.converged()) << r.reason << " after " << r.iterations;
-  EXPECT_GT(r.barrier, 0);
-  expectOnlyResultAllocations(a, r, options);
+  for (const auto update : {kido::BarrierUpdate::Monotone, kido::BarrierUpdate::Adaptive}) {
+    solver.options().barrier_update = update;  // adaptive: the probing's extra Riccati solve per iteration
+    solver.initializeFromInitialState();
+    SolverResult r;
+    const Allocations a = countAllocations([&] { r = solver.solve(); });
+    ASSERT_TRUE(r.converged()) << toString(update) << ": " << r.reason << " after " << r.iterations;
+    EXPECT_GT(r.barrier, 0);
+    expectOnlyResultAllocations(a, r, solver.options());
+  }
 }
 
 // The constrained Riccati recursion sizes every workspace (one LU per distinct stage KKT size) at

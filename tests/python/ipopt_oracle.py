@@ -1153,11 +1153,15 @@ def main(argv=None):
         action="store_true",
         help="skip re-solving kido's failures (Ipopt from kido's iterate, kido with 3000 iterations)",
     )
+    parser.add_argument(
+        "--barrier-update", choices=("monotone", "adaptive"), help="kido's barrier strategy (default: kido's)"
+    )
     args = parser.parse_args(argv)
     seeds = range(args.seed, args.seed + args.instances)
     start = time.perf_counter()
+    options = {"barrier_update": args.barrier_update} if args.barrier_update else None
     comparisons = run_suite(
-        seeds, progress=None if args.quiet else sys.stdout, diagnose_failures=not args.no_diagnose
+        seeds, options, progress=None if args.quiet else sys.stdout, diagnose_failures=not args.no_diagnose
     )
     counts = summarise(comparisons)
     print(f"\nwall time {time.perf_counter() - start:.1f} s", flush=True)

@@ -184,7 +184,7 @@ class Solver {
   bool evaluated_ = false;  // the stages hold the evaluation at solution_ (evaluate() or solve() ran)
   double barrier_ = 0, barrier_kkt_error_ = 0, barrier_cost_ = 0, max_violation_ = 0;
   double max_step_primal_ = 1, max_step_dual_ = 1;  // fraction-to-boundary limits of the last direction
-  bool trials_finite_ = true;                       // the last line search met a trial with finite values
+  bool nonfinite_trials_only_ = false;  // every trial of the last line search had non-finite values
   double kkt_error_ = 0, primal_residual_ = 0, dual_residual_ = 0, cost_ = 0, constraint_l1_ = 0;
   std::string reason_;
 };
