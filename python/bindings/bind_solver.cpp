@@ -66,7 +66,7 @@ PyResult makeResult(const Solver& solver, SolverResult r) {
 nb::dict historyDict(const SolverResult& r) {
   const std::size_t n = r.history.size();
   Vector iteration(n), cost(n), kkt(n), primal(n), dual(n), step(n), time(n), exact(n), barrier(n),
-      step_dual(n), violation(n);
+      step_dual(n), violation(n), restoration(n);
   for (std::size_t k = 0; k < n; ++k) {
     const IterationStats& s = r.history[k];
     iteration[k] = s.iteration;
@@ -80,6 +80,7 @@ nb::dict historyDict(const SolverResult& r) {
     barrier[k] = s.barrier;
     step_dual[k] = s.step_size_dual;
     violation[k] = s.max_violation;
+    restoration[k] = s.restoration ? 1.0 : 0.0;
   }
   nb::dict d;
   d["iteration"] = iteration;
@@ -93,6 +94,7 @@ nb::dict historyDict(const SolverResult& r) {
   d["barrier"] = barrier;
   d["step_size_dual"] = step_dual;
   d["max_violation"] = violation;
+  d["restoration"] = restoration;
   return d;
 }
 
@@ -176,6 +178,9 @@ void bindSolver(nb::module_& m) {
       .def_prop_ro(
           "max_violation", [](const PyResult& r) { return r.result.max_violation; },
           "Largest violation of an inequality g(y) <= 0 at the result (0 when all hold).")
+      .def_prop_ro(
+          "restorations", [](const PyResult& r) { return r.result.restorations; },
+          "Times the solve entered the restoration phase (on line-search failure of the main phase).")
       .def_ro("s", &PyResult::s, "Slacks of the inequalities per stage (N+1 arrays).")
       .def_ro("nu", &PyResult::nu, "Duals of the inequalities per stage (N+1 arrays).")
       .def_ro(
@@ -186,7 +191,8 @@ void bindSolver(nb::module_& m) {
       .def_prop_ro(
           "history", [](const PyResult& r) { return historyDict(r.result); },
           "Per-iteration statistics as a dict of arrays (iteration, cost, kkt_error, primal_residual,\n"
-          "dual_residual, step_size, time_ms, exact_hessian: 1 where the step used the exact Hessian).")
+          "dual_residual, step_size, time_ms, exact_hessian: 1 where the step used the exact Hessian,\n"
+          "barrier, step_size_dual, max_violation, restoration: 1 on restoration-phase iterates).")
       .def_ro("q", &PyResult::q, "Configurations, shape (N+1, nq).")
       .def_ro("v", &PyResult::v, "Velocities, shape (N+1, nv).")
       .def_ro("a", &PyResult::a, "Accelerations, shape (N, nv).")

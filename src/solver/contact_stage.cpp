@@ -46,7 +46,8 @@ ContactStageData::ContactStageData(const Problem& problem, int stage)
 }
 
 void evaluateContactStage(const Problem& problem, int i, const Solution& s, RobotData& robot_data,
-                          StageKKTData& data, ConstrainedLQStage& lq, double barrier) {
+                          StageKKTData& data, ConstrainedLQStage& lq, double barrier,
+                          const RestorationTerms* restoration) {
   const Robot& robot = problem.robot();
   ContactStageData& c = *data.contact;
   const int n = c.n, nf = c.nf, np = c.num_passive, nz = 3 * n + nf;
@@ -70,9 +71,16 @@ void evaluateContactStage(const Problem& problem, int i, const Solution& s, Robo
   }
 
   const StagePoint y{q, v, a, u, f, problem.contacts().forceOffsets(i)};
-  data.cost = evaluateStageCosts(problem.runningCosts(i), robot, robot_data, y, dt, 5, data);
+  if (restoration) {
+    const Solution& r = *restoration->reference;
+    data.cost = evaluateProximity(robot, y, {r.q[i], r.v[i], r.a[i], r.u[i], r.f[i]}, restoration->proximity,
+                                  dt, 5, data);
+  } else {
+    data.cost = evaluateStageCosts(problem.runningCosts(i), robot, robot_data, y, dt, 5, data);
+  }
   evaluateInequalities(problem.runningConstraints(i), robot, y, s.s[i], s.nu[i], barrier, dt, data.ineq,
-                       data.H);
+                       data.H, restoration ? &s.p[i] : nullptr, restoration ? restoration->penalty : 0.0);
+  data.cost += data.ineq.penalty_value;
 
   // (4) and the base blocks of δ's Jacobians (identity elsewhere).
   stateEquationResidual(robot, s, i, dt, data);
@@ -185,14 +193,22 @@ void evaluateContactStage(const Problem& problem, int i, const Solution& s, Robo
 }
 
 void evaluateContactTerminal(const Problem& problem, const Solution& s, RobotData& robot_data,
-                             StageKKTData& data, ConstrainedLQTerminal& terminal, double barrier) {
+                             StageKKTData& data, ConstrainedLQTerminal& terminal, double barrier,
+                             const RestorationTerms* restoration) {
   const Robot& robot = problem.robot();
   ContactStageData& c = *data.contact;
   const int n = robot.nv(), N = problem.numStages();
   const StagePoint y{s.q[N], s.v[N], emptyVector(), emptyVector()};
-  data.cost = evaluateStageCosts(problem.terminalCosts(), robot, robot_data, y, 1.0, 2, data);
+  if (restoration) {
+    const Solution& r = *restoration->reference;
+    data.cost = evaluateProximity(robot, y, {r.q[N], r.v[N], emptyVector(), emptyVector()},
+                                  restoration->proximity, 1.0, 2, data);
+  } else {
+    data.cost = evaluateStageCosts(problem.terminalCosts(), robot, robot_data, y, 1.0, 2, data);
+  }
   evaluateInequalities(problem.terminalConstraints(), robot, y, s.s[N], s.nu[N], barrier, 1.0, data.ineq,
-                       data.H);
+                       data.H, restoration ? &s.p[N] : nullptr, restoration ? restoration->penalty : 0.0);
+  data.cost += data.ineq.penalty_value;
   // (8): g_q + J2(q_{N-1}, q_N)ᵀ λ_N, g_v - γ_N.
   data.Lq = data.g.head(n) - s.lambda[N];
   if (robot.hasFloatingBase()) {
@@ -218,7 +234,8 @@ void shiftContactStageBarrier(const Problem& problem, int i, const Solution& s, 
   if (data.ineq.m == 0) return;
   ContactStageData& c = *data.contact;
   const int n = c.n, nf = c.nf;
-  shiftBarrier(problem.runningConstraints(i), s.s[i], s.nu[i], barrier, delta, problem.timeStep(), data.ineq);
+  shiftBarrier(problem.runningConstraints(i), s.s[i], s.nu[i], barrier, delta, problem.timeStep(), data.ineq,
+               data.ineq.penalty > 0 ? &s.p[i] : nullptr);
   // The condensed gradient over z = (q, v, a, f) gains Δb_z + ID_zᵀ Δb_u (Δb: the barrier gradient's change).
   const Vector& shift = data.ineq.barrier_shift;
   const auto shift_u = shift.segment(3 * n, n);
@@ -233,7 +250,8 @@ void shiftContactTerminalBarrier(const Problem& problem, const Solution& s, Stag
                                  ConstrainedLQTerminal& terminal, double barrier, double delta) {
   if (data.ineq.m == 0) return;
   const int N = problem.numStages();
-  shiftBarrier(problem.terminalConstraints(), s.s[N], s.nu[N], barrier, delta, 1.0, data.ineq);
+  shiftBarrier(problem.terminalConstraints(), s.s[N], s.nu[N], barrier, delta, 1.0, data.ineq,
+               data.ineq.penalty > 0 ? &s.p[N] : nullptr);
   terminal.h += data.ineq.barrier_shift;
 }
 
@@ -281,8 +299,8 @@ void expandContactStage(const Problem& problem, int i, const Solution& s, StageK
     d.lambda[i].head<6>() = -(c.J2_incoming.transpose().inverse() * d.lambda[i].head<6>());
   expandInequalities(
       problem.runningConstraints(i),
-      StagePoint{d.dq[i], d.dv[i], d.da[i], d.du[i], d.df[i], problem.contacts().forceOffsets(i)}, s.nu[i],
-      data.ineq, d.ds[i], d.dnu[i]);
+      StagePoint{d.dq[i], d.dv[i], d.da[i], d.du[i], d.df[i], problem.contacts().forceOffsets(i)}, s.s[i],
+      s.nu[i], data.ineq, d.ds[i], d.dnu[i], data.ineq.penalty > 0 ? &s.p[i] : nullptr, &d.dp[i]);
 }
 
 void expandContactTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Direction& d) {
@@ -290,8 +308,8 @@ void expandContactTerminal(const Problem& problem, const Solution& s, StageKKTDa
   if (problem.robot().hasFloatingBase())
     d.lambda[N].head<6>() = -(data.contact->J2_incoming.transpose().inverse() * d.lambda[N].head<6>());
   expandInequalities(problem.terminalConstraints(),
-                     StagePoint{d.dq[N], d.dv[N], emptyVector(), emptyVector()}, s.nu[N], data.ineq, d.ds[N],
-                     d.dnu[N]);
+                     StagePoint{d.dq[N], d.dv[N], emptyVector(), emptyVector()}, s.s[N], s.nu[N], data.ineq,
+                     d.ds[N], d.dnu[N], data.ineq.penalty > 0 ? &s.p[N] : nullptr, &d.dp[N]);
 }
 
 }  // namespace kido

@@ -26,7 +26,8 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
   int nineq = 0;
   for (int i = 0; i <= N; ++i) {
     ineq_offset[i] = np + nd + nineq;
-    nineq += 2 * solver.stageData(i).ineq.m;
+    const StageInequalityData& d = solver.stageData(i).ineq;
+    nineq += (d.penalty > 0 ? 3 : 2) * d.m;  // Δs, ν⁺ (and Δp of the restoration phase's elastic rows)
   }
   const int nz = np + nd + nineq;
   auto qi = [&](int i) { return primal_offset[i]; };  // offset of q_i; v_i, a_i, u_i, f_i follow
@@ -85,7 +86,9 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
 
   // Inequalities (6)/(7)/(12), not eliminated: scale·J^T ν⁺ in the stationarity of y, the linearised
   // g + s = 0 and the linearised complementarity S ν⁺ + N Δs = ε. The stage Hessian the solver built
-  // already holds the condensed barrier term scale·J^T diag(ν/s) J: it is taken out again here.
+  // already holds the condensed barrier term scale·J^T diag(σ) J: it is taken out again here. Elastic rows
+  // (restoration phase): g + s - p = 0 and the complementarity of p with its dual ρ - ν,
+  // (ρ - ν) Δp - p ν⁺ = ε - p ρ.
   for (int i = 0; i <= N; ++i) {
     const StageKKTData& st = solver.stageData(i);
     const int m = st.ineq.m;
@@ -100,7 +103,7 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
     const Vector& si = s.s[i];
     const Vector& nui = s.nu[i];
     const int ds = ineq_offset[i], nu = ds + m;
-    K.block(qi(i), qi(i), ny, ny) -= scale * J.transpose() * nui.cwiseQuotient(si).asDiagonal() * J;
+    K.block(qi(i), qi(i), ny, ny) -= scale * J.transpose() * st.ineq.sigma.asDiagonal() * J;
     K.block(qi(i), nu, ny, m) = scale * J.transpose();
     K.block(nu, qi(i), m, ny) = scale * J;  // rows of the linearised (7)
     K.block(nu, ds, m, m) = scale * Matrix::Identity(m, m);
@@ -108,6 +111,15 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
     K.block(ds, ds, m, m) = nui.asDiagonal();  // rows of the linearised (12)
     K.block(ds, nu, m, m) = si.asDiagonal();
     rhs.segment(ds, m) = Vector::Constant(m, solver.barrier());
+    if (!(st.ineq.penalty > 0)) continue;
+    const Vector& pi = s.p[i];
+    const int dp = nu + m;
+    const double rho = st.ineq.penalty;
+    K.block(nu, dp, m, m) = -scale * Matrix::Identity(m, m);
+    rhs.segment(nu, m) += scale * pi;
+    K.block(dp, dp, m, m) = (Vector::Constant(m, rho) - nui).asDiagonal();
+    K.block(dp, nu, m, m) = -Matrix(pi.asDiagonal());
+    rhs.segment(dp, m) = Vector::Constant(m, solver.barrier()) - rho * pi;
   }
 
   const Vector z = K.fullPivLu().solve(rhs);
@@ -120,6 +132,9 @@ Direction solveDenseNewtonSystem(const Solver& solver) {
     const int m = solver.stageData(i).ineq.m;
     d.ds[i] = z.segment(ineq_offset[i], m);
     d.dnu[i] = z.segment(ineq_offset[i] + m, m) - s.nu[i];
+    // No elastic rows in the main phase: Δp = 0 (the solver's dp is sized but unused there).
+    d.dp[i] =
+        solver.stageData(i).ineq.penalty > 0 ? Vector(z.segment(ineq_offset[i] + 2 * m, m)) : Vector::Zero(m);
   }
   d.lambda[0] = z.segment(np, n);
   d.gamma[0] = z.segment(np + n, n);

@@ -22,9 +22,10 @@ void printIterationHeader(const Problem& problem, const SolverOptions& options) 
 void printIterationRow(const IterationStats& s) {
   // hess: GN = the paper's Gauss-Newton Hessian, ex = exact (second derivatives of ID included)
   // viol: largest violation of an inequality; barrier, viol and alpha_du are 0 without inequalities.
-  std::printf("%4d  %14.7e  %9.2e  %9.2e  %9.2e  %8.1e  %9.2e  %9.2e  %9.2e  %4s  %10.3f\n", s.iteration,
-              s.cost, s.kkt_error, s.primal_residual, s.dual_residual, s.barrier, s.max_violation,
-              s.step_size, s.step_size_dual, s.exact_hessian ? "ex" : "GN", s.time_ms);
+  // "r" after the iteration number: the restoration phase (its objective and KKT error), as in Ipopt.
+  std::printf("%4d%c %14.7e  %9.2e  %9.2e  %9.2e  %8.1e  %9.2e  %9.2e  %9.2e  %4s  %10.3f\n", s.iteration,
+              s.restoration ? 'r' : ' ', s.cost, s.kkt_error, s.primal_residual, s.dual_residual, s.barrier,
+              s.max_violation, s.step_size, s.step_size_dual, s.exact_hessian ? "ex" : "GN", s.time_ms);
   std::fflush(stdout);
 }
 

@@ -18,7 +18,8 @@ Solution::Solution(int nq, int nv, int N)
       s(N + 1),
       nu(N + 1),
       f(N),
-      mu(N) {}
+      mu(N),
+      p(N + 1) {}
 
 Direction::Direction(int nv, int N)
     : dq(N + 1, Vector::Zero(nv)),
@@ -31,7 +32,8 @@ Direction::Direction(int nv, int N)
       ds(N + 1),
       dnu(N + 1),
       df(N),
-      mu(N) {}
+      mu(N),
+      dp(N + 1) {}
 
 namespace {
 void checkTrajectory(const std::vector<Vector>& x, std::size_t length, int size, const char* name) {
@@ -60,7 +62,7 @@ void checkSolution(const Solution& s, const Robot& robot, int N) {
 }
 
 void applyStep(const Robot& robot, const Solution& from, const Direction& d, double alpha, double alpha_dual,
-               Solution& to, Vector& scratch) {
+               Solution& to, Vector& scratch, bool elastic) {
   const int N = from.numStages();
   const bool euclidean = robot.hasEuclideanTangent() && robot.nq() == robot.nv();
   for (int i = 0; i <= N; ++i) {
@@ -75,6 +77,7 @@ void applyStep(const Robot& robot, const Solution& from, const Direction& d, dou
     to.gamma[i] = from.gamma[i] + alpha * (d.gamma[i] - from.gamma[i]);
     to.s[i] = from.s[i] + alpha * d.ds[i];
     to.nu[i] = from.nu[i] + alpha_dual * d.dnu[i];
+    if (elastic) to.p[i] = from.p[i] + alpha * d.dp[i];
     if (i == N) break;
     to.a[i] = from.a[i] + alpha * d.da[i];
     to.u[i] = from.u[i] + alpha * d.du[i];

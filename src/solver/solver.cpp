@@ -20,6 +20,16 @@ inline int omp_get_thread_num() { return 0; }
 namespace kido {
 
 namespace {
+// The restoration phase (Solver::enterRestoration): ρ of the elastic rows, the fraction of the entry
+// infeasibility θ_R it must reach (Ipopt's κ_resto), and how many times a solve may enter it.
+constexpr double kRestorationPenalty = 1e3;
+constexpr double kRestorationProgress = 0.9;
+constexpr int kMaxRestorations = 5;
+// The main phase also enters it when it stalls: kStallWindow steps in a row shorter than kStallStep (the
+// fraction to the boundary or the line search cuts them) that leave the primal residual within 1%.
+constexpr int kStallWindow = 5;
+constexpr double kStallStep = 1e-2;
+
 // f(i, thread) for i = 0, ..., count - 1, on `threads` OpenMP threads; thread in [0, threads) is the
 // OpenMP thread number (it picks the thread's workspace). One thread runs a plain loop: an OpenMP region
 // with a false if() clause still builds a team, and libgomp heap-allocates it on every such region.
@@ -130,9 +140,12 @@ void Solver::rebuildIfProblemChanged() {
     direction_.ds[i] = Vector::Zero(m);
     direction_.dnu[i] = Vector::Zero(m);
     trial_.s[i] = trial_.nu[i] = Vector::Zero(m);
+    solution_.p[i] = trial_.p[i] = direction_.dp[i] = Vector::Zero(m);
   }
+  restoration_ = false;
   structure_version_ = problem_->structureVersion();
   if (!slacksValid()) initializeSlacks();
+  restoration_reference_ = solution_;  // sized here: entering the restoration phase then allocates nothing
 }
 
 void Solver::rebuildContactPath() {
@@ -282,6 +295,8 @@ void Solver::setInitialGuess(const Solution& guess) {
   }
   solution_ = guess;
   resizeContactVariables(solution_);
+  solution_.p.resize(stages_.size());  // the restoration phase's elastic slacks are the solver's own
+  for (std::size_t i = 0; i < stages_.size(); ++i) solution_.p[i].setZero(stages_[i]->ineq.m);
   for (auto& q : solution_.q) q = problem_->robot().normalize(q);
   if (!slacksValid()) initializeSlacks();  // a guess without (valid) slacks and duals
 }
@@ -289,18 +304,21 @@ void Solver::setInitialGuess(const Solution& guess) {
 void Solver::evaluateAt(const Solution& s, bool exact_hessian) {
   const int N = problem_->numStages();
   reserveRobotData();  // allocates only if options().threads grew since the last evaluation
+  const RestorationTerms* restoration = restoration_ ? &restoration_terms_ : nullptr;
   forEachStage(N + 1, options_.threads, [&](int i, int thread) {
     RobotData& robot_data = robot_data_[thread];
     if (contact_path_) {
       if (i < N)
-        evaluateContactStage(*problem_, i, s, robot_data, *stages_[i], contact_riccati_->stage(i), barrier_);
+        evaluateContactStage(*problem_, i, s, robot_data, *stages_[i], contact_riccati_->stage(i), barrier_,
+                             restoration);
       else
-        evaluateContactTerminal(*problem_, s, robot_data, *stages_[N], contact_riccati_->terminal(),
-                                barrier_);
+        evaluateContactTerminal(*problem_, s, robot_data, *stages_[N], contact_riccati_->terminal(), barrier_,
+                                restoration);
     } else if (i < N) {
-      evaluateStage(*problem_, i, s, robot_data, *stages_[i], riccati_.stage(i), exact_hessian, barrier_);
+      evaluateStage(*problem_, i, s, robot_data, *stages_[i], riccati_.stage(i), exact_hessian, barrier_,
+                    restoration);
     } else {
-      evaluateTerminal(*problem_, s, robot_data, *stages_[N], riccati_.terminal(), barrier_);
+      evaluateTerminal(*problem_, s, robot_data, *stages_[N], riccati_.terminal(), barrier_, restoration);
     }
   });
   if (contact_path_)
@@ -414,6 +432,11 @@ void Solver::fractionToBoundary() {
         std::min(max_step_primal_, kido::fractionToBoundary(solution_.s[i], direction_.ds[i], tau));
     max_step_dual_ =
         std::min(max_step_dual_, kido::fractionToBoundary(solution_.nu[i], direction_.dnu[i], tau));
+    if (!restoration_) continue;  // elastic rows: p > 0 and ν < ρ (the dual of p is ρ - ν) too
+    max_step_primal_ =
+        std::min(max_step_primal_, kido::fractionToBoundary(solution_.p[i], direction_.dp[i], tau));
+    max_step_dual_ = std::min(max_step_dual_, kido::fractionToUpperBound(solution_.nu[i], direction_.dnu[i],
+                                                                         kRestorationPenalty, tau));
   }
 }
 
@@ -529,6 +552,120 @@ bool Solver::describeNonFinite(const char* what) {
   return true;
 }
 
+double Solver::infeasibility() const {
+  double theta = initial_residual_.lpNorm<1>();
+  for (const auto& st : stages_) theta += st->constraint_l1 + st->ineq.violation_l1;
+  return theta;
+}
+
+void Solver::enterRestoration() {
+  // In the spirit of Ipopt's restoration phase, in the same Riccati structure: minimise the inequalities'
+  // violation ρ Σ p Δτ with the elastic rows g + s - p = 0 (the dynamics (2)–(5) alone can always be met:
+  // any (q, v, u) has an acceleration), plus the proximity ζ/2 |y ⊖ y_R|² Δτ that keeps the point near y_R.
+  // The multipliers start at 0 (the main phase's may have blown up: that is often why its line search
+  // failed), the slacks at the centred split of each row's g.
+  restoration_entry_infeasibility_ = infeasibility();
+  restoration_reference_ = solution_;
+  main_barrier_ = barrier_;
+  restoration_ = true;
+  ++restorations_;
+  // The restoration objective is linear in p: its curvature is that of the constraints, mostly β^T ∇²ID,
+  // which Gauss-Newton drops. The exact Hessian (with the Gauss-Newton fallback) where the main phase may
+  // use it.
+  exact_hessian_active_ = !contact_path_ && (options_.exact_hessian || options_.switch_to_exact_hessian);
+  restoration_terms_ = {&restoration_reference_, std::sqrt(barrier_), kRestorationPenalty};
+  const int N = problem_->numStages();
+  for (int i = 0; i <= N; ++i) {
+    initializeElasticRows(stages_[i]->ineq, barrier_, kRestorationPenalty, solution_.s[i], solution_.p[i],
+                          solution_.nu[i]);
+    solution_.lambda[i].setZero();
+    solution_.gamma[i].setZero();
+    if (i == N) break;
+    solution_.beta[i].setZero();
+    solution_.mu[i].setZero();
+  }
+  evaluateAt(solution_, exact_hessian_active_);
+}
+
+bool Solver::stalls(const std::vector<IterationStats>& history) const {
+  const int k = static_cast<int>(history.size());
+  if (k < kStallWindow) return false;
+  for (int j = k - kStallWindow; j < k; ++j)
+    if (history[j].restoration || !(history[j].step_size < kStallStep)) return false;
+  return primal_residual_ >= 0.99 * history[k - kStallWindow].primal_residual;
+}
+
+void Solver::startRestoration() {
+  rebuildIfProblemChanged();
+  if (!evaluated_) evaluate();
+  restorations_ = 0;
+  enterRestoration();
+  evaluated_ = true;
+}
+
+bool Solver::restorationSucceeded() const {
+  // Back to the main phase at a feasible point, or, the first time, once the violation θ has dropped to
+  // κ θ_R (Ipopt's rule). A second entry means the main phase failed again from where the first left it:
+  // the restoration then runs to a feasible point or to its own convergence (a stationary point of the
+  // violation: infeasible), instead of cycling between the phases.
+  const bool feasible =
+      max_violation_ <= options_.kkt_tolerance && primal_residual_ <= options_.kkt_tolerance;
+  if (feasible) return true;
+  return restorations_ == 1 && infeasibility() <= kRestorationProgress * restoration_entry_infeasibility_;
+}
+
+void Solver::leaveRestoration() {
+  // The main phase resumes at the restoration's iterate: its rows' residual g + s is the elastic p, and
+  // the duals ν in (0, ρ) are valid main-phase duals.
+  restoration_ = false;
+  barrier_ = std::max(barrier_, main_barrier_);
+  exact_hessian_active_ = options_.exact_hessian && !contact_path_;
+  evaluateAt(solution_, exact_hessian_active_);
+}
+
+void Solver::describeInfeasibility() {
+  // The most violated row, and the first and last stage where its constraint is violated at all.
+  const int N = problem_->numStages();
+  const double tolerance = options_.kkt_tolerance;
+  int worst_stage = -1, worst_row = 0;
+  std::size_t worst_k = 0;
+  double worst = 0;
+  for (int i = 0; i <= N; ++i) {
+    const StageInequalityData& d = stages_[i]->ineq;
+    for (std::size_t k = 0; k < d.data.size(); ++k) {
+      Eigen::Index row = 0;
+      const double g = d.data[k]->g.size() > 0 ? d.data[k]->g.maxCoeff(&row) : 0.0;
+      if (g > worst) worst = g, worst_stage = i, worst_k = k, worst_row = static_cast<int>(row);
+    }
+  }
+  if (worst_stage < 0) {
+    reason_.assign("locally infeasible: the restoration phase converged with the dynamics violated");
+    return;
+  }
+  const auto& constraints =
+      worst_stage < N ? problem_->runningConstraints(worst_stage) : problem_->terminalConstraints();
+  const std::string& name = constraints[worst_k]->name();
+  int first = worst_stage, last = worst_stage;
+  for (int i = 0; i <= N; ++i) {
+    const auto& stage_constraints = i < N ? problem_->runningConstraints(i) : problem_->terminalConstraints();
+    const StageInequalityData& d = stages_[i]->ineq;
+    for (std::size_t k = 0; k < d.data.size(); ++k)
+      if (stage_constraints[k]->name() == name && d.data[k]->g.size() > 0 &&
+          d.data[k]->g.maxCoeff() > tolerance) {
+        first = std::min(first, i);
+        last = std::max(last, i);
+      }
+  }
+  char msg[400];
+  std::snprintf(msg, sizeof msg,
+                "locally infeasible: the constraint violation cannot be reduced further (l1 %.3g); %s stays "
+                "violated on stages %d to %d%s, most at stage %d (its row %d, by %.3g); the least-violating "
+                "iterate is returned",
+                infeasibility(), name.c_str(), first, last, last == N ? " (N: terminal)" : "", worst_stage,
+                worst_row, worst);
+  reason_.assign(msg);
+}
+
 double Solver::merit(double rho) const { return cost_ + barrier_cost_ + rho * constraint_l1_; }
 
 double Solver::meritDirectionalDerivative(double rho) const {
@@ -544,6 +681,9 @@ double Solver::meritDirectionalDerivative(double rho) const {
     if (stages_[i]->ineq.m > 0) {  // the barrier -ε scale Σ log s
       const double scale = i < N ? problem_->timeStep() : 1.0;
       slope -= barrier_ * scale * direction_.ds[i].cwiseQuotient(solution_.s[i]).sum();
+      if (restoration_)  // and the elastic rows' ρ scale Σ p - ε scale Σ log p
+        slope += scale * (kRestorationPenalty * direction_.dp[i].sum() -
+                          barrier_ * direction_.dp[i].cwiseQuotient(solution_.p[i]).sum());
     }
   }
   return slope - rho * constraint_l1_;
@@ -574,7 +714,8 @@ double Solver::lineSearch(double& rho) {
   bool finite_trial = false;
   nonfinite_trials_only_ = false;  // also when no step size is tried (fraction to the boundary < min_step)
   for (double alpha = max_step_primal_; alpha >= options_.min_step; alpha *= options_.backtracking) {
-    applyStep(problem_->robot(), solution_, direction_, alpha, max_step_dual_, trial_, scratch_);
+    applyStep(problem_->robot(), solution_, direction_, alpha, max_step_dual_, trial_, scratch_,
+              restoration_);
     evaluateAt(trial_, exact_hessian_active_);
     const double phi = merit(rho);
     // A trial with non-finite values is cut back even without line search (as Ipopt does): the iterate
@@ -589,7 +730,7 @@ double Solver::lineSearch(double& rho) {
     const bool kkt_decrease = barrier_kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
     if (finite && (!options_.line_search || armijo || kkt_decrease)) {
       std::swap(solution_, trial_);
-      if (safeguardDuals()) evaluateAt(solution_, exact_hessian_active_);
+      if (!restoration_ && safeguardDuals()) evaluateAt(solution_, exact_hessian_active_);
       return alpha;
     }
   }
@@ -609,12 +750,19 @@ SolverResult Solver::solve() {
   const bool interior_point = problem_->hasInequalities();
   barrier_ = options_.barrier_init;
   rebuildIfProblemChanged();
+  restoration_ = false;  // a solve starts in the main phase, whatever the last one ended in
+  restorations_ = 0;
   const bool infeasible_start = interior_point && initialStateViolatesFixedRows();
   evaluate();
   for (int k = 0;; ++k) {
-    if (interior_point && options_.barrier_update == BarrierUpdate::Monotone) updateBarrier();
+    if (restoration_ && restorationSucceeded()) {
+      leaveRestoration();
+      rho = 0;  // the main phase's merit function from here
+    }
+    const BarrierUpdate barrier_update = restoration_ ? BarrierUpdate::Monotone : options_.barrier_update;
+    if (interior_point && barrier_update == BarrierUpdate::Monotone) updateBarrier();
     // With a fixed barrier the solve targets the barrier subproblem's KKT conditions.
-    const bool fixed_barrier = interior_point && options_.barrier_update == BarrierUpdate::Fixed;
+    const bool fixed_barrier = interior_point && barrier_update == BarrierUpdate::Fixed;
     const double kkt = fixed_barrier ? barrier_kkt_error_ : kkt_error_;
     IterationStats stats{k,
                          cost_,
@@ -626,14 +774,15 @@ SolverResult Solver::solve() {
                          false,
                          interior_point ? barrier_ : 0.0,
                          0.0,
-                         max_violation_};
-    if (!exact_hessian_active_ && !contact_path_ && options_.switch_to_exact_hessian &&
+                         max_violation_,
+                         restoration_};
+    if (!restoration_ && !exact_hessian_active_ && !contact_path_ && options_.switch_to_exact_hessian &&
         contractsSlowly(result.history)) {
       exact_hessian_active_ = true;
       evaluateAt(solution_, true);  // same iterate and residuals, now with β^T ∇²ID in the Hessian
     }
     stats.exact_hessian = exact_hessian_active_;
-    if (interior_point && options_.barrier_update == BarrierUpdate::Adaptive && !infeasible_start &&
+    if (interior_point && barrier_update == BarrierUpdate::Adaptive && !infeasible_start &&
         std::isfinite(kkt) && kkt > options_.kkt_tolerance && k < options_.max_iterations) {
       probeBarrier();
       stats.barrier = barrier_;  // the ε of this iteration's step
@@ -645,6 +794,12 @@ SolverResult Solver::solve() {
     } else if (!std::isfinite(kkt) || !std::isfinite(cost_)) {
       result.status = SolverStatus::NumericalFailure;
       describeNonFinite("the iterate");
+      result.reason = reason_;
+    } else if (restoration_ && kkt <= options_.kkt_tolerance) {
+      // The restoration problem is solved and its point still violates the constraints (else it would
+      // have returned to the main phase above): a stationary point of the violation.
+      result.status = SolverStatus::Infeasible;
+      describeInfeasibility();
       result.reason = reason_;
     } else if (kkt <= options_.kkt_tolerance) {
       result.status = SolverStatus::Converged;
@@ -665,9 +820,16 @@ SolverResult Solver::solve() {
       if (stats.step_size == 0 && nonfinite_trials_only_) {
         result.status = SolverStatus::NumericalFailure;
         result.reason = reason_ + " at every step size down to min_step; the last finite iterate is kept";
+      } else if (stats.step_size == 0 && interior_point && !restoration_ &&
+                 restorations_ < kMaxRestorations) {
+        enterRestoration();  // no step: the next iteration is the restoration phase's first
+        rho = 0;
+        stop = false;
       } else if (stats.step_size == 0) {
         result.status = SolverStatus::LineSearchFailed;
-        result.reason = "no step size above min_step decreases the merit function";
+        result.reason = restoration_
+                            ? "the restoration phase found no step that reduces the constraint violation"
+                            : "no step size above min_step decreases the merit function";
       } else {
         stop = false;
         ++result.iterations;
@@ -675,9 +837,20 @@ SolverResult Solver::solve() {
     }
     stats.time_ms = elapsed_ms();
     result.history.push_back(stats);
+    if (!stop && interior_point && !restoration_ && restorations_ < kMaxRestorations &&
+        stalls(result.history)) {
+      enterRestoration();
+      rho = 0;
+    }
     if (options_.verbose) printIterationRow(stats);
     if (stop) break;
   }
+  if (restoration_) {  // report the problem's own cost and KKT error at the restoration's last iterate
+    restoration_ = false;
+    barrier_ = std::max(barrier_, main_barrier_);
+    evaluateAt(solution_, false);
+  }
+  result.restorations = restorations_;
   result.kkt_error =
       interior_point && options_.barrier_update == BarrierUpdate::Fixed ? barrier_kkt_error_ : kkt_error_;
   result.cost = cost_;

@@ -25,6 +25,7 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
     mark_blocks(c->hessianVariables());
   }
   for (const auto& c : constraints) mark_blocks(c->hessianVariables());
+  for (int k = 0; k < 5; ++k) written_blocks[k][k] = true;  // the restoration phase's proximity term
   diagonal_hessian = diagonal_hessian && ineq.m == 0;
   g = Vector::Zero(ny);
   H = Matrix::Zero(ny, ny);
@@ -40,6 +41,7 @@ StageKKTData::StageKKTData(const Robot& robot, const std::vector<CostPtr>& cost_
   Huu_dID = Matrix::Zero(n, 3 * n);
   gu_plus_Huu_e = Vector::Zero(n);
   beta_dt = Vector::Zero(n);
+  q_difference = Vector::Zero(n);
   // Costs of several variables (a frame velocity) and inequalities other than boxes fill off-diagonal
   // blocks of H: then it is cleared and added in full.
   for (int r = 0; r < 4; ++r)
@@ -240,6 +242,29 @@ double evaluateStageCosts(const std::vector<CostPtr>& terms, const Robot& robot,
   return scale * cost;
 }
 
+double evaluateProximity(const Robot& robot, const StagePoint& y, const StagePoint& reference, double zeta,
+                         double scale, int num_variables, StageKKTData& data) {
+  const int n = robot.nv();
+  resetCostDerivatives(n, num_variables, data);
+  const double w = scale * zeta;
+  robot.subtract(y.q, reference.q, data.q_difference);
+  double squared = data.q_difference.squaredNorm();
+  data.g.head(n) = w * data.q_difference;  // the difference's Jacobian taken as I (a proximity term)
+  auto add = [&](const Vector& x, const Vector& x_reference, int offset) {
+    if (x.size() == 0) return;
+    data.g.segment(offset, x.size()) = w * (x - x_reference);
+    squared += (x - x_reference).squaredNorm();
+  };
+  add(y.v, reference.v, n);
+  if (num_variables > 2) {
+    add(y.a, reference.a, 2 * n);
+    add(y.u, reference.u, 3 * n);
+    add(y.f, reference.f, 4 * n);
+  }
+  data.H.diagonal().array() += w;
+  return 0.5 * w * squared;
+}
+
 void stateEquationResidual(const Robot& robot, const Solution& s, int i, double dt, StageKKTData& data) {
   const int n = robot.nv();
   auto rq = data.state_residual.head(n);
@@ -249,7 +274,8 @@ void stateEquationResidual(const Robot& robot, const Solution& s, int i, double 
 }
 
 void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& robot_data,
-                   StageKKTData& data, LQStage& lq, bool exact_hessian, double barrier) {
+                   StageKKTData& data, LQStage& lq, bool exact_hessian, double barrier,
+                   const RestorationTerms* restoration) {
   const Robot& robot = problem.robot();
   const int n = robot.nv();
   const double dt = problem.timeStep();
@@ -259,14 +285,21 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& 
   data.id_residual = robot_data.pin.tau - u;
 
   const StagePoint y{q, v, a, u};
-  data.cost = evaluateStageCosts(problem.runningCosts(i), robot, robot_data, y, dt, 4, data);
+  if (restoration) {
+    const Solution& r = *restoration->reference;
+    data.cost =
+        evaluateProximity(robot, y, {r.q[i], r.v[i], r.a[i], r.u[i]}, restoration->proximity, dt, 4, data);
+  } else {
+    data.cost = evaluateStageCosts(problem.runningCosts(i), robot, robot_data, y, dt, 4, data);
+  }
   if (exact_hessian) {
     data.beta_dt = dt * s.beta[i];
     robot.addInverseDynamicsHessian(robot_data, q, v, a, data.beta_dt, data.H.topLeftCorner(3 * n, 3 * n));
     data.hessian_coupled = true;
   }
   evaluateInequalities(problem.runningConstraints(i), robot, y, s.s[i], s.nu[i], barrier, dt, data.ineq,
-                       data.H);
+                       data.H, restoration ? &s.p[i] : nullptr, restoration ? restoration->penalty : 0.0);
+  data.cost += data.ineq.penalty_value;
 
   stateEquationResidual(robot, s, i, dt, data);
   const auto rq = data.state_residual.head(n), rv = data.state_residual.tail(n);
@@ -282,14 +315,21 @@ void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& 
 }
 
 void evaluateTerminal(const Problem& problem, const Solution& s, RobotData& robot_data, StageKKTData& data,
-                      LQTerminal& terminal, double barrier) {
+                      LQTerminal& terminal, double barrier, const RestorationTerms* restoration) {
   const Robot& robot = problem.robot();
   const int n = robot.nv();
   const int N = problem.numStages();
   const StagePoint y{s.q[N], s.v[N], kEmpty, kEmpty};
-  data.cost = evaluateStageCosts(problem.terminalCosts(), robot, robot_data, y, 1.0, 2, data);
+  if (restoration) {
+    const Solution& r = *restoration->reference;
+    data.cost =
+        evaluateProximity(robot, y, {r.q[N], r.v[N], kEmpty, kEmpty}, restoration->proximity, 1.0, 2, data);
+  } else {
+    data.cost = evaluateStageCosts(problem.terminalCosts(), robot, robot_data, y, 1.0, 2, data);
+  }
   evaluateInequalities(problem.terminalConstraints(), robot, y, s.s[N], s.nu[N], barrier, 1.0, data.ineq,
-                       data.H);
+                       data.H, restoration ? &s.p[N] : nullptr, restoration ? restoration->penalty : 0.0);
+  data.cost += data.ineq.penalty_value;
   // (8) with δ_{q_N}(q_{N-1}, q_N) = -I.
   data.Lq = data.g.head(n) - s.lambda[N];
   data.Lv = data.g.tail(n) - s.gamma[N];
@@ -312,7 +352,8 @@ void shiftStageBarrier(const Problem& problem, int i, const Solution& s, StageKK
                        double barrier, double delta) {
   if (data.ineq.m == 0) return;
   const int n = problem.robot().nv();
-  shiftBarrier(problem.runningConstraints(i), s.s[i], s.nu[i], barrier, delta, problem.timeStep(), data.ineq);
+  shiftBarrier(problem.runningConstraints(i), s.s[i], s.nu[i], barrier, delta, problem.timeStep(), data.ineq,
+               data.ineq.penalty > 0 ? &s.p[i] : nullptr);
   // (22): h_r += Δb_r + ID_rᵀ Δb_u for r in (q, v, a), where Δb is the barrier gradient's change.
   const Vector& shift = data.ineq.barrier_shift;
   const auto shift_u = shift.segment(3 * n, n);
@@ -328,7 +369,8 @@ void shiftTerminalBarrier(const Problem& problem, const Solution& s, StageKKTDat
                           double barrier, double delta) {
   if (data.ineq.m == 0) return;
   const int n = problem.robot().nv(), N = problem.numStages();
-  shiftBarrier(problem.terminalConstraints(), s.s[N], s.nu[N], barrier, delta, 1.0, data.ineq);
+  shiftBarrier(problem.terminalConstraints(), s.s[N], s.nu[N], barrier, delta, 1.0, data.ineq,
+               data.ineq.penalty > 0 ? &s.p[N] : nullptr);
   for (int r = 0; r < 2; ++r) terminal.gradientSegment(r) += data.ineq.barrier_shift.segment(r * n, n);
 }
 
@@ -336,14 +378,18 @@ void expandStage(const Problem& problem, int i, const Solution& s, StageKKTData&
   const int n = problem.robot().nv();
   internal::dispatchNv(
       n, [&](auto nv) { expandStageImpl<decltype(nv)::value>(n, problem.timeStep(), data, i, d); });
-  expandInequalities(problem.runningConstraints(i), StagePoint{d.dq[i], d.dv[i], d.da[i], d.du[i]}, s.nu[i],
-                     data.ineq, d.ds[i], d.dnu[i]);
+  const bool elastic = data.ineq.penalty > 0;
+  expandInequalities(problem.runningConstraints(i), StagePoint{d.dq[i], d.dv[i], d.da[i], d.du[i]}, s.s[i],
+                     s.nu[i], data.ineq, d.ds[i], d.dnu[i], elastic ? &s.p[i] : nullptr,
+                     elastic ? &d.dp[i] : nullptr);
 }
 
 void expandTerminal(const Problem& problem, const Solution& s, StageKKTData& data, Direction& d) {
   const int N = problem.numStages();
-  expandInequalities(problem.terminalConstraints(), StagePoint{d.dq[N], d.dv[N], kEmpty, kEmpty}, s.nu[N],
-                     data.ineq, d.ds[N], d.dnu[N]);
+  const bool elastic = data.ineq.penalty > 0;
+  expandInequalities(problem.terminalConstraints(), StagePoint{d.dq[N], d.dv[N], kEmpty, kEmpty}, s.s[N],
+                     s.nu[N], data.ineq, d.ds[N], d.dnu[N], elastic ? &s.p[N] : nullptr,
+                     elastic ? &d.dp[N] : nullptr);
 }
 
 void initialStateResidual(const Problem& problem, const Solution& s, Vector& residual) {

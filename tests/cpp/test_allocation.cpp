@@ -27,8 +27,8 @@
 #include <new>
 
 #include "constrained_lq_testing.hpp"
-#include "legged_common.hpp"
 #include "kido/ocp/constraint.hpp"
+#include "legged_common.hpp"
 #include "legged_test_robots.hpp"
 #include "test_common.hpp"
 
@@ -371,6 +371,21 @@ TEST(Allocation, InteriorPointIterationsAllocateNothing) {
     const Allocations a = countAllocations([&] { r = solver.solve(); });
     ASSERT_TRUE(r.converged()) << toString(update) << ": " << r.reason << " after " << r.iterations;
     EXPECT_GT(r.barrier, 0);
+    expectOnlyResultAllocations(a, r, solver.options());
+  }
+}
+
+// The restoration phase (entered on line-search failure or a stall; elastic rows, the proximity objective,
+// the exact Hessian) and the infeasibility report use workspace sized with the stages: a solve that ends
+// `infeasible` allocates only its result, the second time as the first.
+TEST(Allocation, RestorationPhaseAllocatesNothing) {
+  Solver solver(heldArmProblem(0.3));
+  for (int run = 0; run < 2; ++run) {
+    solver.initializeFromInitialState();
+    SolverResult r;
+    const Allocations a = countAllocations([&] { r = solver.solve(); });
+    ASSERT_EQ(r.status, kido::SolverStatus::Infeasible) << r.reason;
+    ASSERT_GE(r.restorations, 1);
     expectOnlyResultAllocations(a, r, solver.options());
   }
 }

@@ -255,6 +255,28 @@ inline std::shared_ptr<kido::Problem> makeArmReachingProblem(const Vector& q0, c
   return problem;
 }
 
+/// The Panda at rest, shoulder raised, every joint within ±0.03 rad and |v| <= 0.05 on every stage, the
+/// shoulder's torque box torque_fraction of its gravity torque (infeasible below 1).
+inline std::shared_ptr<kido::Problem> heldArmProblem(double torque_fraction) {
+  const auto robot = panda();
+  const int n = robot->nv();
+  Vector q0 = Vector::Zero(n);
+  q0[1] = 1.0;
+  q0[3] = -1.5;
+  auto problem = makeArmReachingProblem(q0, Vector::Zero(n), 20);
+  const Vector gravity = robot->gravityTorque(q0).cwiseAbs();
+  Vector tau = Vector::Constant(n, 80.0);
+  tau[1] = torque_fraction * gravity[1];
+  const auto box = std::make_shared<kido::PositionLimits>(*robot, q0.array() - 0.03, q0.array() + 0.03);
+  const auto speed =
+      std::make_shared<kido::VelocityLimits>(*robot, Vector::Constant(n, -0.05), Vector::Constant(n, 0.05));
+  problem->addRunningConstraint(std::make_shared<kido::TorqueLimits>(*robot, -tau, tau));
+  problem->addRunningConstraint(box);
+  problem->addRunningConstraint(speed);
+  problem->addTerminalConstraint(box);
+  return problem;
+}
+
 inline Vector exampleInitialConfiguration() { return Vector::LinSpaced(7, -0.8, 0.8); }
 inline Vector exampleInitialVelocity() { return Vector::LinSpaced(7, 5.0, -5.0); }
 
@@ -288,6 +310,7 @@ inline void expectDirectionsNear(const kido::Direction& d, const kido::Direction
   EXPECT_LE(trajectoryError(d.mu, ref.mu), tol) << "mu";
   EXPECT_LE(trajectoryError(d.ds, ref.ds), tol) << "ds";
   EXPECT_LE(trajectoryError(d.dnu, ref.dnu), tol) << "dnu";
+  EXPECT_LE(trajectoryError(d.dp, ref.dp), tol) << "dp";
 }
 
 /// A barrier change after evaluate() (setBarrier updates only the evaluation's ε terms) gives the direction

@@ -182,6 +182,75 @@ TEST(InteriorPoint, RiccatiDirectionMatchesTheDenseNewtonSystemWithSlacksAndDual
   }
 }
 
+// The restoration phase's elastic rows g + s - p = 0, p > 0 (penalty ρ, dual ν in (0, ρ)) and its proximity
+// objective, condensed into the same Riccati recursion, against the dense Newton system with Δs, Δp and ν⁺
+// as unknowns.
+TEST(Restoration, RiccatiDirectionMatchesTheDenseNewtonSystemWithElasticRows) {
+  for (int N : {1, 4}) {
+    for (unsigned seed = 1; seed <= 2; ++seed) {
+      SCOPED_TRACE("N = " + std::to_string(N) + ", seed " + std::to_string(seed));
+      Rng rng(540 + seed);
+      auto c = constrainedCase(N, rng);
+      kido::Solver solver(c.problem);
+      solver.setInitialGuess(c.guess);
+      solver.setBarrier(0.37);
+      ASSERT_TRUE(std::isfinite(solver.evaluate()));
+      solver.startRestoration();
+      ASSERT_TRUE(solver.inRestoration());
+      ASSERT_TRUE(std::isfinite(solver.kktError()));
+      ASSERT_TRUE(solver.computeDirection()) << solver.reason();
+      const kido::Direction dense = kido::solveDenseNewtonSystem(solver);
+      const kido::Direction& d = solver.direction();
+      constexpr double tol = 1e-8;
+      EXPECT_LE(maxError(d.dq, dense.dq), tol);
+      EXPECT_LE(maxError(d.dv, dense.dv), tol);
+      EXPECT_LE(maxError(d.da, dense.da), tol);
+      EXPECT_LE(maxError(d.du, dense.du), tol);
+      EXPECT_LE(maxError(d.beta, dense.beta), tol);
+      EXPECT_LE(maxError(d.lambda, dense.lambda), tol);
+      EXPECT_LE(maxError(d.gamma, dense.gamma), tol);
+      EXPECT_LE(maxError(d.ds, dense.ds), tol);
+      EXPECT_LE(maxError(d.dnu, dense.dnu), tol);
+      EXPECT_LE(maxError(d.dp, dense.dp), tol);
+    }
+  }
+}
+
+// Entering the restoration phase splits each row's g into s - p = -g with s p = ε (so both are positive
+// and the row residual is zero), with the dual strictly inside (0, ρ).
+TEST(Restoration, ElasticRowsStartCentredAndFeasible) {
+  Rng rng(550);
+  auto c = constrainedCase(4, rng);
+  kido::Solver solver(c.problem);
+  solver.setInitialGuess(c.guess);
+  solver.setBarrier(0.05);
+  solver.evaluate();
+  solver.startRestoration();
+  for (int i = 0; i <= 4; ++i) {
+    const auto& d = solver.stageData(i).ineq;
+    const kido::Solution& x = solver.solution();
+    ASSERT_GT(d.m, 0);
+    EXPECT_LE((x.s[i] - x.p[i] + d.g).lpNorm<Eigen::Infinity>(), 1e-12) << "stage " << i;
+    EXPECT_LE((x.s[i].cwiseProduct(x.p[i]).array() - 0.05).abs().maxCoeff(), 1e-12) << "stage " << i;
+    EXPECT_GT(x.s[i].minCoeff(), 0);
+    EXPECT_GT(x.p[i].minCoeff(), 0);
+    EXPECT_GT(x.nu[i].minCoeff(), 0);
+    EXPECT_LT(x.nu[i].maxCoeff(), d.penalty);
+    EXPECT_LE(d.residual.lpNorm<Eigen::Infinity>(), 1e-12) << "stage " << i;
+  }
+}
+
+TEST(Restoration, BarrierUpdateMatchesAFreshEvaluation) {
+  Rng rng(560);
+  auto c = constrainedCase(4, rng);
+  kido::Solver solver(c.problem);
+  solver.setInitialGuess(c.guess);
+  solver.setBarrier(0.37);
+  solver.evaluate();
+  solver.startRestoration();
+  expectBarrierShiftMatchesFreshEvaluation(solver, 0.37, 0.02);
+}
+
 TEST(InteriorPoint, BarrierUpdateMatchesAFreshEvaluation) {
   Rng rng(520);
   auto c = constrainedCase(4, rng);

@@ -538,6 +538,43 @@ TEST(Status, InitialStateOutsideAStageZeroBoundIsInfeasible) {
     EXPECT_LE(feasible.solution().v[i].cwiseAbs().maxCoeff(), bound + 1e-8) << "stage " << i;
 }
 
+// The Panda held at rest with its shoulder raised: every joint in a ±0.03 rad box and |v| <= 0.05 on every
+// stage, but the shoulder's torque box only 30% of its gravity torque. No trajectory can satisfy all three
+// (the arm must fall), which the interior point alone only finds out by line-search failure: the
+// restoration phase minimises the violation and reports `infeasible`, naming a violated constraint, with a
+// trajectory that satisfies the dynamics. With a torque box of 1.5x the gravity torque the same problem
+// converges (heldArmProblem: test_common.hpp).
+TEST(Status, ArmThatCannotHoldItselfIsInfeasible) {
+  const auto problem = heldArmProblem(0.3);
+  Solver solver(problem);
+  const SolverResult result = solver.solve();
+  ASSERT_EQ(result.status, SolverStatus::Infeasible) << toString(result.status) << ": " << result.reason;
+  EXPECT_GE(result.restorations, 1);
+  EXPECT_NE(result.reason.find("locally infeasible"), std::string::npos) << result.reason;
+  EXPECT_NE(result.reason.find("Limits stays violated on stages"), std::string::npos) << result.reason;
+  EXPECT_GT(result.max_violation, 1e-3);
+  EXPECT_TRUE(std::isfinite(result.cost) && std::isfinite(result.kkt_error));
+  // The least-violating iterate satisfies the dynamics: (2)-(4) hold, only inequalities are violated.
+  const kido::Solution& s = solver.solution();
+  const auto& robot = problem->robot();
+  kido::RobotData data = robot.createData();
+  const double dt = problem->timeStep();
+  for (int i = 0; i < problem->numStages(); ++i) {
+    robot.rnea(data, s.q[i], s.v[i], s.a[i]);
+    EXPECT_LE((data.pin.tau - s.u[i]).lpNorm<Eigen::Infinity>(), 1e-6) << "stage " << i;
+    EXPECT_LE((s.v[i + 1] - s.v[i] - dt * s.a[i]).lpNorm<Eigen::Infinity>(), 1e-8) << "stage " << i;
+  }
+  EXPECT_LE((s.q[0] - problem->initialConfiguration()).lpNorm<Eigen::Infinity>(), 1e-8);
+  bool history_has_restoration = false;
+  for (const auto& row : result.history) history_has_restoration = history_has_restoration || row.restoration;
+  EXPECT_TRUE(history_has_restoration);
+
+  Solver holdable(heldArmProblem(1.5));
+  const SolverResult r = holdable.solve();
+  ASSERT_TRUE(r.converged()) << toString(r.status) << ": " << r.reason;
+  EXPECT_LE(r.max_violation, 1e-8);
+}
+
 // 0.5 |v - v̄|² whose residual is NaN where v_0 (joint 0) differs from v̄_0, or, with nan_at_start, where it
 // equals it: a model that returns NaN away from (or at) the initial guess.
 class NaNVelocityCost : public kido::CostTerm {

@@ -110,6 +110,39 @@ def test_a_start_outside_a_stage_zero_bound_is_reported_infeasible(robot):
     assert "violates PositionLimits at stage 0 by 0.05" in result.reason, result.reason
 
 
+def held_arm(robot, torque_fraction):
+    """The Panda at rest with the shoulder raised, every joint within ±0.03 rad and |v| <= 0.05 on every stage,
+    and a shoulder torque box of torque_fraction times its gravity torque."""
+    q0 = np.zeros(7)
+    q0[1], q0[3] = 1.0, -1.5
+    problem = paper.reaching_problem(robot, q0, np.zeros(7), N=20)
+    tau = np.full(7, 80.0)
+    tau[1] = torque_fraction * abs(robot.gravity_torque(q0)[1])
+    box = kido.PositionLimits(robot, lower=q0 - 0.03, upper=q0 + 0.03)
+    problem.add_running_constraint(kido.TorqueLimits(robot, lower=-tau, upper=tau))
+    problem.add_running_constraint(box)
+    problem.add_running_constraint(kido.VelocityLimits(robot, lower=np.full(7, -0.05), upper=np.full(7, 0.05)))
+    problem.add_terminal_constraint(box)
+    return problem
+
+
+def test_an_arm_that_cannot_hold_itself_is_reported_infeasible(robot):
+    """30% of the gravity torque cannot hold the shoulder inside the boxes: the main phase's line search stalls,
+    the restoration phase minimises the violation and ends at a stationary point of it, 'infeasible', naming the
+    constraint that stays violated. The trajectory returned satisfies the dynamics. With 1.5x the gravity
+    torque the same problem converges."""
+    result = kido.Solver(held_arm(robot, 0.3)).solve()
+    assert result.status == "infeasible", (result.status, result.reason)
+    assert "locally infeasible" in result.reason and "stays violated on stages" in result.reason, result.reason
+    assert result.restorations >= 1 and result.history["restoration"].max() == 1.0
+    assert result.max_violation > 1e-3 and np.isfinite(result.cost)
+    for i in range(20):
+        np.testing.assert_allclose(result.u[i], robot.rnea(result.q[i], result.v[i], result.a[i]), atol=1e-6)
+    holdable = kido.Solver(held_arm(robot, 1.5)).solve()
+    assert holdable.converged, holdable.reason
+    assert holdable.max_violation <= 1e-8
+
+
 @pytest.mark.parametrize("seed", range(20))
 def test_random_starts_converge_some_outside_the_position_limits(robot, seed):
     """q̄ in [-1, 1] (every 4th trial pushed 0.05 rad outside a joint limit), v̄ in [-1, 1], torque and

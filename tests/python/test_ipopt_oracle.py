@@ -244,12 +244,7 @@ KIDO_FAILS_TODAY = {
     46: "must_fall: creeps for 300 iterations (merit steps 2^-5, barrier stuck at 1.5e-4, KKT error growing) "
     "towards a worse local optimum (49.44 vs Ipopt's 42.09)",
     146: "must_fall: converges to a worse KKT point (+2.6 % cost; Ipopt restarted there leaves it for its optimum)",
-    210: "reach, infeasible per Ipopt: kido does not detect it; numerical_failure after 59 iterations "
-    "(Q_ww not positive definite under the exact Hessian)",
 }
-#: infeasible_start instances (a bound at stage 0 that the start violates) are detected before iterating;
-#: infeasible_hold ones need a restoration phase that kido does not have yet.
-NO_INFEASIBILITY_DETECTION = "infeasible_hold: kido has no restoration phase; it stops with line_search_failed"
 
 
 def _criterion_params():
@@ -258,8 +253,6 @@ def _criterion_params():
         marks = []
         if seed in KIDO_FAILS_TODAY:
             marks = [pytest.mark.xfail(strict=True, reason=KIDO_FAILS_TODAY[seed])]
-        elif seed in INFEASIBLE_SEEDS and oracle.KIND_BY_DIGIT[seed % 10] != "infeasible_start":
-            marks = [pytest.mark.xfail(strict=True, reason=NO_INFEASIBILITY_DETECTION)]
         params.append(pytest.param(seed, marks=marks, id=f"seed{seed}-{oracle.KIND_BY_DIGIT[seed % 10]}"))
     return params
 

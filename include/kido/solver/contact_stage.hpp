@@ -25,6 +25,7 @@
 namespace kido {
 
 struct StageKKTData;
+struct RestorationTerms;
 
 /// What a contact-path stage holds beyond StageKKTData (sizes fixed by the stage's active contacts).
 struct ContactStageData {
@@ -47,10 +48,12 @@ struct ContactStageData {
 
 /// Stage i < N on the contact path: evaluates everything at s and writes the condensed LQ stage.
 void evaluateContactStage(const Problem& problem, int i, const Solution& s, RobotData& robot_data,
-                          StageKKTData& data, ConstrainedLQStage& lq, double barrier);
+                          StageKKTData& data, ConstrainedLQStage& lq, double barrier,
+                          const RestorationTerms* restoration = nullptr);
 /// Terminal stage on the contact path (general δ Jacobians in (8)).
 void evaluateContactTerminal(const Problem& problem, const Solution& s, RobotData& robot_data,
-                             StageKKTData& data, ConstrainedLQTerminal& terminal, double barrier);
+                             StageKKTData& data, ConstrainedLQTerminal& terminal, double barrier,
+                             const RestorationTerms* restoration = nullptr);
 /// The contact-path evaluation at the same iterate for barrier ε + Δε (see shiftStageBarrier).
 void shiftContactStageBarrier(const Problem& problem, int i, const Solution& s, StageKKTData& data,
                               ConstrainedLQStage& lq, double barrier, double delta);

@@ -21,6 +21,8 @@ struct Solution {
   std::vector<Vector> lambda, gamma;  ///< N + 1
   std::vector<Vector> s, nu;          ///< N + 1: slacks and duals of the inequalities (7), (12); size m_i
   std::vector<Vector> f, mu;          ///< N: contact forces (size nf_i) and equality multipliers (size c_i)
+  /// N + 1: elastic slacks of the restoration phase (g + s - p = 0, p > 0), size m_i; used only there.
+  std::vector<Vector> p;
 };
 
 /// Newton direction of the primal variables and the new multipliers (full values, not increments: with a
@@ -36,6 +38,7 @@ struct Direction {
   std::vector<Vector> ds, dnu;        ///< N + 1: increments of the slacks and duals
   std::vector<Vector> df;             ///< N: increments of the contact forces
   std::vector<Vector> mu;             ///< N: new equality multipliers
+  std::vector<Vector> dp;             ///< N + 1: increments of the elastic slacks (restoration phase)
 };
 
 /// Throws std::invalid_argument unless the solution has N stages of the robot's sizes with finite entries.
@@ -43,8 +46,9 @@ void checkSolution(const Solution& s, const Robot& robot, int num_stages);
 
 /// y ← y ⊕ α Δy for the primal variables (integrate on the configuration manifold) and the slacks,
 /// μ ← μ + α (μ⁺ − μ) for the equality multipliers (Algorithm 1, lines 11–16) and ν ← ν + α_dual Δν for the
-/// inequality duals (the interior point's separate dual step). `scratch` (size nv) keeps it allocation-free.
+/// inequality duals (the interior point's separate dual step); the elastic slacks p too if `elastic`.
+/// `scratch` (size nv) keeps it allocation-free.
 void applyStep(const Robot& robot, const Solution& from, const Direction& d, double alpha, double alpha_dual,
-               Solution& to, Vector& scratch);
+               Solution& to, Vector& scratch, bool elastic = false);
 
 }  // namespace kido

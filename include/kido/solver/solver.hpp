@@ -77,6 +77,7 @@ struct IterationStats {
   double barrier = 0;          ///< ε at this iterate (0 without inequalities)
   double step_size_dual = 0;   ///< step of the inequality duals ν (fraction to the boundary)
   double max_violation = 0;    ///< largest violation of an inequality g(y) <= 0 at this iterate
+  bool restoration = false;    ///< the iterate belongs to the restoration phase (its objective and KKT error)
 };
 
 struct SolverResult {
@@ -90,6 +91,7 @@ struct SolverResult {
   double solve_time_ms = 0;
   double barrier = 0;        ///< final ε (0 without inequalities)
   double max_violation = 0;  ///< largest violation of an inequality g(y) <= 0 at the result
+  int restorations = 0;      ///< times the restoration phase was entered
   std::vector<IterationStats> history;
   bool converged() const { return status == SolverStatus::Converged; }
 };
@@ -131,6 +133,10 @@ class Solver {
   /// ε for evaluate()/computeDirection() outside solve(). After evaluate() or solve() the evaluation is
   /// updated to it too (its ε terms only, no new linearisation), so computeDirection() may follow directly.
   void setBarrier(double barrier);
+  /// Enters the restoration phase at the current iterate, as solve() does when its line search fails:
+  /// evaluate() and computeDirection() then work on the restoration problem (tests, diagnostics).
+  void startRestoration();
+  bool inRestoration() const { return restoration_; }
   double maxViolation() const { return max_violation_; }
   double primalResidual() const { return primal_residual_; }
   double dualResidual() const { return dual_residual_; }
@@ -163,6 +169,13 @@ class Solver {
   void fractionToBoundary();
   bool safeguardDuals();
   bool describeNonFinite(const char* what);  // reason_ = which stage and measure are not finite
+  // --- restoration phase (entered when the line search fails) ---
+  double infeasibility() const;  // θ: l1 norm of (2)–(5) and of the inequality violations max(0, g)
+  void enterRestoration();
+  void leaveRestoration();
+  bool restorationSucceeded() const;
+  bool stalls(const std::vector<IterationStats>& history) const;  // the main phase crawls: restoration
+  void describeInfeasibility();  // reason_ = the constraint family and stages that stay violated
   double merit(double rho) const;
   double meritDirectionalDerivative(double rho) const;
   double lineSearch(double& rho);
@@ -185,6 +198,11 @@ class Solver {
   double barrier_ = 0, barrier_kkt_error_ = 0, barrier_cost_ = 0, max_violation_ = 0;
   double max_step_primal_ = 1, max_step_dual_ = 1;  // fraction-to-boundary limits of the last direction
   bool nonfinite_trials_only_ = false;  // every trial of the last line search had non-finite values
+  bool restoration_ = false;            // the iterate is in the restoration phase
+  int restorations_ = 0;                // entries into it during this solve()
+  RestorationTerms restoration_terms_;  // its objective (reference: restoration_reference_)
+  Solution restoration_reference_;      // y_R, the iterate where the phase started
+  double restoration_entry_infeasibility_ = 0, main_barrier_ = 0;
   double kkt_error_ = 0, primal_residual_ = 0, dual_residual_ = 0, cost_ = 0, constraint_l1_ = 0;
   std::string reason_;
 };

@@ -17,6 +17,15 @@ namespace kido {
 /// All workspace of one stage: cost data, derivatives, KKT residuals (pinocchio's Data is per thread).
 struct ContactStageData;
 
+/// The restoration phase's objective in place of the problem's costs (see Solver): the proximity
+/// ζ/2 |y ⊖ y_R|² Δτ to the iterate y_R where the phase started, plus ρ Σ p Δτ over the elastic rows of the
+/// inequalities (stage_inequalities.hpp). The dynamics (2)–(5) stay hard constraints.
+struct RestorationTerms {
+  const Solution* reference = nullptr;  ///< y_R
+  double proximity = 0;                 ///< ζ
+  double penalty = 0;                   ///< ρ
+};
+
 struct StageKKTData {
   /// num_forces: nf_i of a contact-path stage, whose layout is (q, v, a, u, f).
   StageKKTData(const Robot& robot, const std::vector<CostPtr>& costs,
@@ -45,6 +54,7 @@ struct StageKKTData {
   Matrix Huu_dID;            ///< L_uu ID_ỹ (n x 3n) if L_uu is not diagonal
   Vector gu_plus_Huu_e;      ///< L_u + L_uu (ID - u)
   Vector beta_dt;            ///< β_i Δτ, weights of the exact inverse-dynamics Hessian
+  Vector q_difference;       ///< q ⊖ q_R of the restoration phase's proximity term, size n
 
   StageInequalityData ineq;  ///< slacks/duals of the inequalities (interior point), condensed into H, g
 
@@ -70,6 +80,11 @@ bool isNonNegativeDiagonal(const M& A, int n) {
 double evaluateStageCosts(const std::vector<CostPtr>& terms, const Robot& robot, RobotData& robot_data,
                           const StagePoint& x, double scale, int num_variables, StageKKTData& data);
 
+/// The restoration objective's proximity term at y (StagePoint of `reference`'s stage i), in place of
+/// evaluateStageCosts (same outputs: value, data.g, the diagonal of data.H).
+double evaluateProximity(const Robot& robot, const StagePoint& y, const StagePoint& reference, double zeta,
+                         double scale, int num_variables, StageKKTData& data);
+
 /// The state equation's residual (4) of stage i < N into data.state_residual: δ(q_i, q_{i+1}) + v_i Δτ and
 /// v_i - v_{i+1} + a_i Δτ.
 void stateEquationResidual(const Robot& robot, const Solution& s, int i, double dt, StageKKTData& data);
@@ -81,8 +96,10 @@ void stateEquationResidual(const Robot& robot, const Solution& s, int i, double 
 /// barrier: the interior point's ε for the inequalities of the stage (if any).
 /// robot_data: pinocchio's workspace, used only during the call (the solver keeps one per thread, not one
 /// per stage: a single Data stays in cache, while one per stage would be streamed from memory).
+/// restoration: the restoration phase's objective replaces the costs (null in the main phase).
 void evaluateStage(const Problem& problem, int i, const Solution& s, RobotData& robot_data,
-                   StageKKTData& data, LQStage& lq, bool exact_hessian = false, double barrier = 0);
+                   StageKKTData& data, LQStage& lq, bool exact_hessian = false, double barrier = 0,
+                   const RestorationTerms* restoration = nullptr);
 
 /// The evaluation of stage i < N (or the terminal stage) at the same iterate for barrier ε + Δε, from the one
 /// at ε: the inequalities' ε terms and the condensed gradient, nothing else depends on ε.
@@ -93,7 +110,8 @@ void shiftTerminalBarrier(const Problem& problem, const Solution& s, StageKKTDat
 
 /// Terminal stage: φ, its derivatives and (8); the terminal cost H_N, h_N of the LQ subproblem.
 void evaluateTerminal(const Problem& problem, const Solution& s, RobotData& robot_data, StageKKTData& data,
-                      LQTerminal& terminal, double barrier = 0);
+                      LQTerminal& terminal, double barrier = 0,
+                      const RestorationTerms* restoration = nullptr);
 
 /// Recovers Δu_i from (19), the new β_i from (16), and Δs_i, Δν_i once Δq_i, Δv_i, Δa_i are known.
 void expandStage(const Problem& problem, int i, const Solution& s, StageKKTData& data, Direction& d);
