@@ -30,7 +30,8 @@ int addContact(Problem& p, const std::string& frame, const std::string& type, nb
                const std::optional<Vector>& q) {
   const ContactType t = toContactType(type);
   if (reference.is_none() == !q.has_value())
-    throw std::invalid_argument("add_contact: give exactly one of reference= (placement) and q= (configuration)");
+    throw std::invalid_argument(
+        "add_contact: give exactly one of reference= (placement) and q= (configuration)");
   if (q) return p.addContact(frame, t, *q);
   Eigen::Vector3d position;
   if (t == ContactType::Point3D && nb::try_cast(reference, position)) {
@@ -54,24 +55,20 @@ void bindContactProblem(nb::module_& m, nb::class_<Problem>& problem) {
       .def("set_contact_status", &Problem::setContactStatus, "stage"_a, "status"_a,
            "status: one bool per declared contact (declaration order).")
       .def(
-          "contact_status",
-          [](const Problem& p, int stage) {
-            if (stage < 0 || stage >= p.numStages()) throw nb::index_error("stage out of range");
-            std::vector<bool> s;
-            for (int k = 0; k < p.contacts().size(); ++k) s.push_back(p.contacts().active(stage, k));
-            return s;
-          },
-          "stage"_a)
+          "contact_status", [](const Problem& p, int stage) { return p.contacts().status(stage); }, "stage"_a,
+          "One bool per declared contact (declaration order): active at the stage (0 <= stage < N).")
       .def_prop_ro("contact_frames",
                    [](const Problem& p) {
                      std::vector<std::string> names;
-                     for (int k = 0; k < p.contacts().size(); ++k) names.push_back(p.contacts().contact(k).frame_name);
+                     for (int k = 0; k < p.contacts().size(); ++k)
+                       names.push_back(p.contacts().contact(k).frame_name);
                      return names;
                    })
       .def(
           "contact_reference",
           [](const Problem& p, const std::string& frame) {
-            return Eigen::Matrix4d(p.contacts().contact(p.contacts().index(frame)).reference.toHomogeneousMatrix());
+            return Eigen::Matrix4d(
+                p.contacts().contact(p.contacts().index(frame)).reference.toHomogeneousMatrix());
           },
           "frame"_a, "The contact's reference placement as a 4x4 matrix.")
       .def(
@@ -80,8 +77,9 @@ void bindContactProblem(nb::module_& m, nb::class_<Problem>& problem) {
             p.setContactReference(p.contacts().index(frame), toPlacement(reference));
           },
           "frame"_a, "reference"_a)
-      .def("num_forces", [](const Problem& p, int stage) { return p.contacts().numForces(stage); }, "stage"_a,
-           "Size of f_i: the stacked forces of the contacts active at the stage.")
+      .def(
+          "num_forces", [](const Problem& p, int stage) { return p.contacts().numForces(stage); }, "stage"_a,
+          "Size of f_i: the stacked forces of the contacts active at the stage (0 <= stage <= N; 0 at N).")
       .def("num_equalities", &Problem::numEqualities, "stage"_a,
            "Equalities (5) of the stage: passive joints plus the active contacts' dimensions.")
       .def("set_friction_coefficient", &Problem::setFrictionCoefficient, "frame"_a, "friction"_a,

@@ -8,6 +8,8 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include "conversions.hpp"
+#include "kido/ocp/cost.hpp"
 #include "kido/robot/contact_kinematics.hpp"
 
 namespace nb = nanobind;
@@ -21,6 +23,11 @@ void checkState(const Robot& r, const Vector& q, const Vector& v, const Vector& 
   r.checkConfiguration(q, std::string(what) + "(q)");
   r.checkTangent(v, std::string(what) + "(v)");
   r.checkTangent(a, std::string(what) + "(a)");
+}
+
+// The C++ contact algorithms check sizes only (they run in the solver's loop): the values here.
+void checkForces(const ContactSet& c, const Vector& f, const char* what) {
+  checkVector(f, c.dimension(), std::string(what) + "(f)");
 }
 
 }  // namespace
@@ -60,10 +67,9 @@ void bindContacts(nb::module_& m) {
           "p_ref"_a)
       .def(
           "set_reference_placement",
-          [](ContactSet& c, int k, const Eigen::Matrix4d& oMref) {
-            c.setReference(k, pinocchio::SE3(oMref.topLeftCorner<3, 3>(), oMref.topRightCorner<3, 1>()));
-          },
-          "k"_a, "oMref"_a, "The reference as a 4x4 homogeneous matrix.")
+          [](ContactSet& c, int k, nb::handle oMref) { c.setReference(k, toPlacement(oMref)); }, "k"_a,
+          "oMref"_a,
+          "The reference as a pinocchio.SE3 or a 4x4 homogeneous matrix (finite, its 3x3 block a rotation).")
       .def(
           "set_references_from_configuration",
           [](ContactSet& c, const Robot& r, const Vector& q) {
@@ -77,6 +83,7 @@ void bindContacts(nb::module_& m) {
       [](const Robot& r, const ContactSet& c, const Vector& q, const Vector& v, const Vector& a,
          const Vector& f) {
         checkState(r, q, v, a, "contact_inverse_dynamics");
+        checkForces(c, f, "contact_inverse_dynamics");
         RobotData data = r.createData();
         inverseDynamics(r, data, c, q, v, a, f);
         return Vector(data.pin.tau);
@@ -87,6 +94,7 @@ void bindContacts(nb::module_& m) {
       [](const Robot& r, const ContactSet& c, const Vector& q, const Vector& v, const Vector& a,
          const Vector& f) {
         checkState(r, q, v, a, "contact_inverse_dynamics_derivatives");
+        checkForces(c, f, "contact_inverse_dynamics_derivatives");
         RobotData data = r.createData();
         Matrix dID = Matrix::Zero(r.nv(), 3 * r.nv() + c.dimension());
         inverseDynamicsDerivatives(r, data, c, q, v, a, f, dID);
@@ -98,6 +106,7 @@ void bindContacts(nb::module_& m) {
       [](const Robot& r, const ContactSet& c, const Vector& q, const Vector& v, const Vector& a, double k_p,
          double k_v) {
         checkState(r, q, v, a, "contact_residual");
+        checkBaumgarteGains({k_p, k_v}, "contact_residual");
         RobotData data = r.createData();
         Vector res(c.dimension());
         contactResidual(r, data, c, BaumgarteGains{k_p, k_v}, q, v, a, res);
@@ -110,6 +119,7 @@ void bindContacts(nb::module_& m) {
       [](const Robot& r, const ContactSet& c, const Vector& q, const Vector& v, const Vector& a, double k_p,
          double k_v) {
         checkState(r, q, v, a, "contact_residual_derivatives");
+        checkBaumgarteGains({k_p, k_v}, "contact_residual_derivatives");
         RobotData data = r.createData();
         Vector res(c.dimension());
         Matrix dr(c.dimension(), 3 * r.nv());

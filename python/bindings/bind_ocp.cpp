@@ -19,8 +19,6 @@ namespace kido::python {
 
 namespace {
 
-Vector optionalVector(const std::optional<Vector>& v) { return v ? *v : Vector(); }
-
 /// Bounds given by the user or, where omitted, the robot's (URDF) defaults.
 Vector boundOr(const std::optional<Vector>& given, const Vector& fallback) {
   return given ? *given : fallback;
@@ -118,7 +116,8 @@ void bindOcp(nb::module_& m) {
           "__init__",
           [](VelocityCost* self, const Robot& robot, nb::handle weight,
              const std::optional<Vector>& reference) {
-            new (self) VelocityCost(robot, toWeight(weight, robot.nv()), optionalVector(reference));
+            new (self) VelocityCost(robot, toWeight(weight, robot.nv()),
+                                    optionalVector(reference, "VelocityCost reference"));
           },
           "robot"_a, "weight"_a, "reference"_a = nb::none());
   nb::class_<AccelerationCost, TangentCost>(m, "AccelerationCost",
@@ -127,7 +126,8 @@ void bindOcp(nb::module_& m) {
           "__init__",
           [](AccelerationCost* self, const Robot& robot, nb::handle weight,
              const std::optional<Vector>& reference) {
-            new (self) AccelerationCost(robot, toWeight(weight, robot.nv()), optionalVector(reference));
+            new (self) AccelerationCost(robot, toWeight(weight, robot.nv()),
+                                        optionalVector(reference, "AccelerationCost reference"));
           },
           "robot"_a, "weight"_a, "reference"_a = nb::none());
   nb::class_<TorqueCost, TangentCost>(
@@ -136,7 +136,8 @@ void bindOcp(nb::module_& m) {
           "__init__",
           [](TorqueCost* self, const Robot& robot, nb::handle weight,
              const std::optional<Vector>& reference) {
-            new (self) TorqueCost(robot, toWeight(weight, robot.nv()), optionalVector(reference));
+            new (self) TorqueCost(robot, toWeight(weight, robot.nv()),
+                                  optionalVector(reference, "TorqueCost reference"));
           },
           "robot"_a, "weight"_a, "reference"_a = nb::none());
 
@@ -189,8 +190,10 @@ void bindOcp(nb::module_& m) {
 
   nb::class_<Problem> problem(
       m, "Problem",
-      "Optimal control problem: horizon T [s], N stages (Δτ = T/N), initial state (q0, v0),\n"
-      "running costs l(y_i) Δτ and terminal costs φ(q_N, v_N).");
+      "Optimal control problem: horizon T [s], N stages (Δτ = T/N, 1 <= N <= Problem.max_stages), initial\n"
+      "state (q0, v0), running costs l(y_i) Δτ and terminal costs φ(q_N, v_N).");
+  problem.attr("max_stages") = Problem::kMaxStages;
+  problem.attr("min_time_step") = Problem::kMinTimeStep;
   problem
       .def(
           "__init__",
@@ -228,7 +231,7 @@ void bindOcp(nb::module_& m) {
           "Adds an inequality on (q_N, v_N).")
       .def("clear_constraints", &Problem::clearConstraints)
       .def("num_inequalities", &Problem::numInequalities, "stage"_a,
-           "Scalar inequalities at a stage (stage N: terminal).")
+           "Scalar inequalities at a stage (0 <= stage <= N; N: terminal).")
       .def("set_initial_state", &Problem::setInitialState, "q0"_a, "v0"_a, "Initial state (q̄, v̄) of (3).")
       .def_prop_ro("robot", [](const Problem& p) { return std::const_pointer_cast<Robot>(p.robotPtr()); })
       .def_prop_ro("N", &Problem::numStages)
@@ -236,13 +239,8 @@ void bindOcp(nb::module_& m) {
       .def_prop_ro("dt", &Problem::timeStep)
       .def_prop_ro("q0", &Problem::initialConfiguration)
       .def_prop_ro("v0", &Problem::initialVelocity)
-      .def(
-          "num_running_costs",
-          [](const Problem& p, int stage) {
-            if (stage < 0 || stage >= p.numStages()) throw nb::index_error("stage out of range");
-            return p.runningCosts(stage).size();
-          },
-          "stage"_a)
+      .def("num_running_costs", &Problem::numRunningCosts, "stage"_a,
+           "Running costs of a stage (0 <= stage < N).")
       .def_prop_ro("num_terminal_costs", [](const Problem& p) { return p.terminalCosts().size(); });
   bindContactProblem(m, problem);
 }

@@ -6,6 +6,7 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include "conversions.hpp"
 #include "kido/robot/robot.hpp"
 #include "pinocchio_interop.hpp"
 
@@ -16,11 +17,10 @@ namespace kido::python {
 
 namespace {
 
-Vector optionalVector(const std::optional<Vector>& v) { return v ? *v : Vector(); }
-
 Robot fromModel(nb::handle model, const std::vector<std::string>& locked, const std::optional<Vector>& q) {
   Robot robot(modelFromPython(model));
-  return locked.empty() ? robot : robot.withLockedJoints(locked, optionalVector(q));
+  const Vector q_lock = optionalVector(q, "locked_configuration");
+  return locked.empty() ? robot : robot.withLockedJoints(locked, q_lock);
 }
 
 }  // namespace
@@ -42,7 +42,8 @@ void bindRobot(nb::module_& m) {
           "from_urdf",
           [](const std::string& path, const std::vector<std::string>& locked, const std::optional<Vector>& q,
              bool floating_base) {
-            return Robot::fromUrdfFile(path, locked, optionalVector(q), floating_base);
+            return Robot::fromUrdfFile(path, locked, optionalVector(q, "locked_configuration"),
+                                       floating_base);
           },
           "path"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
           "floating_base"_a = false,
@@ -52,14 +53,15 @@ void bindRobot(nb::module_& m) {
           "from_urdf_string",
           [](const std::string& xml, const std::vector<std::string>& locked, const std::optional<Vector>& q,
              bool floating_base) {
-            return Robot::fromUrdfString(xml, locked, optionalVector(q), floating_base);
+            return Robot::fromUrdfString(xml, locked, optionalVector(q, "locked_configuration"),
+                                         floating_base);
           },
           "xml"_a, "locked_joints"_a = std::vector<std::string>(), "locked_configuration"_a = nb::none(),
           "floating_base"_a = false, "Parses a URDF given as an XML string (see from_urdf).")
       .def(
           "with_locked_joints",
           [](const Robot& r, const std::vector<std::string>& joints, const std::optional<Vector>& q) {
-            return r.withLockedJoints(joints, optionalVector(q));
+            return r.withLockedJoints(joints, optionalVector(q, "with_locked_joints configuration"));
           },
           "joints"_a, "configuration"_a = nb::none(), "A copy with the named joints fixed.")
       .def_prop_ro("nq", &Robot::nq, "Size of a configuration vector.")
@@ -87,12 +89,8 @@ void bindRobot(nb::module_& m) {
       .def_prop_ro("lower_effort_limit", [](const Robot& r) { return Vector(r.lowerEffortLimit()); })
       .def_prop_ro("upper_effort_limit", [](const Robot& r) { return Vector(r.upperEffortLimit()); })
       .def(
-          "normalize",
-          [](const Robot& r, const Vector& q) {
-            if (q.size() != r.nq()) r.checkConfiguration(q, "normalize(q)");
-            return r.normalize(q);
-          },
-          "q"_a, "q with unit quaternions (and unit complex numbers of continuous joints).")
+          "normalize", [](const Robot& r, const Vector& q) { return r.normalize(q); }, "q"_a,
+          "q with unit quaternions (and unit complex numbers of continuous joints).")
       .def(
           "check_configuration", [](const Robot& r, const Vector& q) { r.checkConfiguration(q, "q"); }, "q"_a,
           "Raises ValueError unless q has size nq, finite entries and unit quaternions (1e-6).")

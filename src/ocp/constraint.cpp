@@ -29,6 +29,9 @@ Matrix Inequality::denseJacobian(const ConstraintData& data, int ny) const {
 // --- BoxConstraint ----------------------------------------------------------------------------------
 
 int BoxConstraint::countFinite(const Vector& lower, const Vector& upper) {
+  // Runs before the constructor's size checks (it sizes the Inequality base): with sizes that differ it
+  // must not read past the shorter vector; the checks then throw.
+  if (lower.size() != upper.size()) return 0;
   int m = 0;
   for (Eigen::Index j = 0; j < lower.size(); ++j) m += std::isfinite(lower[j]) + std::isfinite(upper[j]);
   return m;
@@ -75,7 +78,8 @@ Vector toTangentIndices(const std::string& what, const Vector& bound, const Robo
     throw std::invalid_argument(msg.str());
   }
   if (std::isfinite(bound.head<7>().maxCoeff()) || std::isfinite(bound.head<7>().minCoeff()))
-    throw std::invalid_argument(what + ": the free-flyer's 7 entries of q must be unbounded (±inf); "
+    throw std::invalid_argument(what +
+                                ": the free-flyer's 7 entries of q must be unbounded (±inf); "
                                 "bound the base through a cost or an affine constraint on its placement");
   Vector t(robot.nv());
   t.head<6>() = bound.head<6>();  // ±inf
@@ -224,8 +228,6 @@ AffineInequality::AffineInequality(const Robot& robot, const Matrix& C, const Ve
         "nv)");
   setBound(d);
   if (C.cols() == 4 * n) {
-    const bool acts_on_u = !C.rightCols(n).isZero(0);
-    depends_on_controls_ = acts_on_u || !C.middleCols(2 * n, n).isZero(0);
     for (Eigen::Index r = 0; r < C.rows(); ++r)
       couples_controls_ =
           couples_controls_ || (!C.row(r).tail(n).isZero(0) && !C.row(r).head(3 * n).isZero(0));

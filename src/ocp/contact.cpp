@@ -15,8 +15,16 @@ BaumgarteGains baumgarteGainsFromTimeConstant(double time_constant) {
     throw std::invalid_argument(msg.str());
   }
   BaumgarteGains gains;
-  gains.k_p = 1.0 / (time_constant * time_constant);
-  gains.k_v = 2.0 / time_constant;
+  // (1 / t_c)², not 1 / t_c²: t_c² underflows to 0 for t_c < 1e-162, where 1 / t_c is still finite.
+  const double rate = 1.0 / time_constant;
+  gains.k_p = rate * rate;
+  gains.k_v = 2.0 * rate;
+  if (!std::isfinite(gains.k_p)) {
+    std::ostringstream msg;
+    msg << "kido.Problem: the Baumgarte time constant " << time_constant
+        << " s is too small: its gain k_p = 1 / t_c² overflows";
+    throw std::invalid_argument(msg.str());
+  }
   return gains;
 }
 
@@ -32,9 +40,7 @@ int ContactSchedule::add(const Robot& robot, const std::string& frame, ContactTy
   for (const ContactDeclaration& other : contacts_)
     if (other.frame == c.frame)
       throw std::invalid_argument("kido.Problem: a contact on frame '" + frame + "' is declared already");
-  if (!reference.translation().allFinite() || !reference.rotation().allFinite())
-    throw std::invalid_argument("kido.Problem: the reference placement of contact '" + frame +
-                                "' contains NaN or infinite entries");
+  checkPlacement(reference, ("kido.Problem: the reference placement of contact '" + frame + "'").c_str());
   c.reference = reference;
   contacts_.push_back(c);
   for (int i = 0; i < num_stages_; ++i) {
@@ -98,8 +104,19 @@ void ContactSchedule::refreshActive(int stage) {
   }
 }
 
+std::vector<bool> ContactSchedule::status(int stage) const {
+  checkStage(stage);
+  return status_[stage];
+}
+
 int ContactSchedule::numForces(int stage) const {
-  if (stage >= num_stages_) return 0;
+  if (stage < 0 || stage > num_stages_) {
+    std::ostringstream msg;
+    msg << "kido.Problem: number of forces of stage " << stage << ": stage out of range [0, " << num_stages_
+        << "] (" << num_stages_ << ": the terminal stage)";
+    throw std::invalid_argument(msg.str());
+  }
+  if (stage == num_stages_) return 0;
   int nf = 0;
   for (int k : active_[stage]) nf += contacts_[k].dimension();
   return nf;

@@ -28,7 +28,9 @@ FrameCost::FrameCost(std::string name, const Robot& robot, const std::string& fr
                      const Vector& weight)
     : CostTerm(std::move(name), StageVariable::q, residual_size, weight),
       frame_name_(frame),
-      frame_(robot.frameId(frame)) {}
+      frame_(robot.frameId(frame)) {
+  robot_model_ = robot.modelPtr();  // frame_ indexes this model's frames
+}
 
 FramePositionCost::FramePositionCost(const Robot& robot, const std::string& frame, const Vector& weight,
                                      const Vector& reference)
@@ -59,8 +61,7 @@ FramePlacementCost::FramePlacementCost(const Robot& robot, const std::string& fr
 }
 
 void FramePlacementCost::setReference(const pinocchio::SE3& reference) {
-  if (!reference.toHomogeneousMatrix().allFinite())
-    throw std::invalid_argument(name_ + " reference: contains NaN or infinite entries");
+  checkPlacement(reference, "FramePlacementCost reference");
   reference_ = reference;
   reference_inverse_ = reference.inverse();
 }

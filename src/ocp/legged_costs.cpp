@@ -31,7 +31,8 @@ ContactForceCost::ContactForceCost(const Problem& problem, const std::string& fr
                                    const Vector& reference)
     : CostTerm("ContactForceCost(" + frame + ")", StageVariable::f,
                problem.contacts().contact(problem.contacts().index(frame)).dimension(), weight),
-      contact_(problem.contacts().index(frame)) {
+      contact_(problem.contacts().index(frame)),
+      frame_(frame) {
   setReference(reference);
 }
 

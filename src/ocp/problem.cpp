@@ -1,10 +1,11 @@
 #include "kido/ocp/problem.hpp"
 
-#include "kido/ocp/contact_constraints.hpp"
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "kido/ocp/contact_constraints.hpp"
+#include "kido/ocp/legged_costs.hpp"
 
 namespace kido {
 
@@ -16,18 +17,37 @@ Problem::Problem(std::shared_ptr<const Robot> robot, double horizon, int num_sta
     msg << "kido.Problem: the horizon T must be a finite positive time in seconds, got " << horizon;
     throw std::invalid_argument(msg.str());
   }
-  if (num_stages < 1) {
+  if (num_stages < 1 || num_stages > kMaxStages) {
     std::ostringstream msg;
-    msg << "kido.Problem: the number of stages N must be >= 1, got " << num_stages;
+    msg << "kido.Problem: the number of stages N must be "
+        << (num_stages < 1 ? ">= 1" : "at most " + std::to_string(kMaxStages) + " (Problem.max_stages)")
+        << ", got " << num_stages;
+    throw std::invalid_argument(msg.str());
+  }
+  if (!(timeStep() >= kMinTimeStep)) {
+    std::ostringstream msg;
+    msg << "kido.Problem: the time step T / N = " << timeStep() << " s (horizon T = " << horizon
+        << " s, N = " << num_stages << ") is below " << kMinTimeStep
+        << " s (Problem.min_time_step); use a longer horizon T or fewer stages";
     throw std::invalid_argument(msg.str());
   }
   running_costs_.resize(num_stages);
   stage_constraints_.resize(num_stages);
   contacts_ = ContactSchedule(num_stages);
-  baumgarte_ = baumgarteGainsFromTimeConstant(4 * timeStep());
+  // Time constant 4 Δτ, by its rate 1 / (4 Δτ): a huge Δτ gives gains 0, where 4 Δτ itself would overflow.
+  const double rate = 0.25 / timeStep();
+  baumgarte_ = BaumgarteGains{rate * rate, 2 * rate};
   running_constraints_.resize(num_stages);
   q0_ = robot_->neutralConfiguration();
   v0_ = Vector::Zero(robot_->nv());
+}
+
+void Problem::checkStage(int stage, int last, const char* what) const {
+  if (stage >= 0 && stage <= last) return;
+  std::ostringstream msg;
+  msg << "kido.Problem: " << what << ": stage " << stage << " out of range [0, " << last << "]";
+  if (last == num_stages_) msg << " (" << num_stages_ << ": the terminal stage)";
+  throw std::invalid_argument(msg.str());
 }
 
 void Problem::checkCost(const CostPtr& cost) const {
@@ -37,6 +57,29 @@ void Problem::checkCost(const CostPtr& cost) const {
   if ((var == StageVariable::v || var == StageVariable::a || var == StageVariable::u) &&
       cost->residualSize() != robot_->nv())
     throw std::invalid_argument("kido.Problem: " + cost->name() + " was built for a robot of another size");
+  // Frame and configuration costs hold frame indices and nq of their robot: same nv is not enough.
+  if (cost->robotModel() && !robot_->hasSameStructure(*cost->robotModel()))
+    throw std::invalid_argument("kido.Problem: " + cost->name() + " was built for robot '" +
+                                cost->robotModel()->name + "', whose joints or frames differ from those of " +
+                                "this problem's robot '" + robot_->name() + "'; build it with this robot");
+  if (const auto* force = dynamic_cast<const ContactForceCost*>(cost.get())) checkForceCost(*force);
+}
+
+void Problem::checkForceCost(const ContactForceCost& cost) const {
+  // The cost reads f at its contact's offset: it must be this problem's contact, with its dimension.
+  const int k = cost.contact();
+  const bool ours = k < contacts_.size() && contacts_.contact(k).frame_name == cost.frameName() &&
+                    contacts_.contact(k).dimension() == cost.residualSize();
+  if (!ours)
+    throw std::invalid_argument("kido.Problem: " + cost.name() + " was built for a contact (" +
+                                std::to_string(cost.residualSize()) + "-D, on frame '" + cost.frameName() +
+                                "') that this problem does not declare; build it with this problem after "
+                                "add_contact");
+}
+
+int Problem::numRunningCosts(int stage) const {
+  checkStage(stage, num_stages_ - 1, "numRunningCosts");
+  return static_cast<int>(running_costs_[stage].size());
 }
 
 void Problem::addRunningCost(CostPtr cost) {
@@ -99,8 +142,11 @@ void Problem::addRunningConstraint(ConstraintPtr constraint, int stage) {
 void Problem::addTerminalConstraint(ConstraintPtr constraint) {
   checkConstraint(constraint);
   if (constraint->dependsOnControls())
-    throw std::invalid_argument("kido.Problem: " + constraint->name() +
-                                " depends on a or u, which do not exist at the terminal stage");
+    throw std::invalid_argument(
+        "kido.Problem: " + constraint->name() +
+        " depends on a or u (an AffineInequality: C has their columns), which do not "
+        "exist at the terminal stage; a terminal AffineInequality needs C over (q, v), "
+        "2 nv columns");
   terminal_constraints_.push_back(std::move(constraint));
   ++version_;
 }
@@ -112,10 +158,16 @@ void Problem::clearConstraints() {
 }
 
 int Problem::numInequalities(int stage) const {
+  checkStage(stage, num_stages_, "numInequalities");
   const auto& constraints = stage == num_stages_ ? terminal_constraints_ : stage_constraints_[stage];
   int m = 0;
   for (const auto& c : constraints) m += c->dimension();
   return m;
+}
+
+int Problem::numEqualities(int stage) const {
+  checkStage(stage, num_stages_, "numEqualities");
+  return stage == num_stages_ ? 0 : robot_->numPassiveJoints() + contacts_.numForces(stage);
 }
 
 bool Problem::hasInequalities() const {
@@ -153,10 +205,13 @@ int Problem::addContact(const std::string& frame, ContactType type, const Vector
 }
 
 void Problem::setContactReference(int contact, const pinocchio::SE3& reference) {
-  if (contact < 0 || contact >= contacts_.size())
-    throw std::invalid_argument("kido.Problem: setContactReference: contact index out of range");
-  if (!reference.translation().allFinite() || !reference.rotation().allFinite())
-    throw std::invalid_argument("kido.Problem: contact reference contains NaN or infinite entries");
+  if (contact < 0 || contact >= contacts_.size()) {
+    std::ostringstream msg;
+    msg << "kido.Problem: setContactReference: contact index " << contact << " out of range [0, "
+        << contacts_.size() - 1 << "]";
+    throw std::invalid_argument(msg.str());
+  }
+  checkPlacement(reference, "kido.Problem: contact reference");
   contacts_.contact(contact).reference = reference;  // values only: no structure change
 }
 
@@ -172,10 +227,11 @@ void Problem::setContactStatus(int stage, const std::vector<bool>& status) {
 
 void Problem::setFrictionCoefficient(const std::string& frame, double friction) {
   const int k = contacts_.index(frame);
-  contacts_.contact(k).friction = friction;
   const ContactDeclaration& c = contacts_.contact(k);
+  // The cone validates μ: store it only once the cone is built, so a rejected value changes nothing.
   contact_cones_[k] =
       std::make_shared<ContactWrenchCone>(*robot_, k, c, friction, c.cop_half_length_x, c.cop_half_length_y);
+  contacts_.contact(k).friction = friction;
   refreshStageConstraints();
 }
 
@@ -201,11 +257,7 @@ void Problem::refreshStageConstraints() {
 }
 
 void Problem::setBaumgarteGains(double kp, double kv) {
-  if (!(kp >= 0) || !(kv >= 0) || !std::isfinite(kp) || !std::isfinite(kv)) {
-    std::ostringstream msg;
-    msg << "kido.Problem: Baumgarte gains must be finite and >= 0, got kp = " << kp << ", kv = " << kv;
-    throw std::invalid_argument(msg.str());
-  }
+  checkBaumgarteGains({kp, kv}, "kido.Problem");
   baumgarte_.k_p = kp;
   baumgarte_.k_v = kv;
 }

@@ -15,6 +15,7 @@ ConfigurationCost::ConfigurationCost(const Robot& robot, const Vector& weight, c
     : CostTerm("ConfigurationCost", StageVariable::q, robot.nv(), weight),
       nq_(robot.nq()),
       identity_jacobian_(robot.hasEuclideanTangent()) {
+  robot_model_ = robot.modelPtr();  // q ⊖ q_ref is this model's difference
   setReference(reference);
 }
 

@@ -6,6 +6,7 @@
 // R(q) x_l with R = oR_f; since R(q ⊕ w) ≈ R (I + [J_ang w]×), d(R x_l)/dq = R (dx_l/dq - [x_l]× J_ang).
 #include "kido/robot/contact_kinematics.hpp"
 
+#include <cmath>
 #include <pinocchio/algorithm/frames-derivatives.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/kinematics-derivatives.hpp>
@@ -49,6 +50,14 @@ void residualRows(const ContactSet::Item& c, const pinocchio::Data& d, const Bau
 }
 
 }  // namespace
+
+void checkBaumgarteGains(const BaumgarteGains& gains, const char* what) {
+  if (gains.k_p >= 0 && gains.k_v >= 0 && std::isfinite(gains.k_p) && std::isfinite(gains.k_v)) return;
+  std::ostringstream msg;
+  msg << what << ": Baumgarte gains must be finite and >= 0, got kp = " << gains.k_p
+      << ", kv = " << gains.k_v;
+  throw std::invalid_argument(msg.str());
+}
 
 void contactResidual(const Robot& robot, RobotData& data, const ContactSet& contacts,
                      const BaumgarteGains& gains, const ConstVectorRef& q, const ConstVectorRef& v,

@@ -34,15 +34,27 @@ ContactSet::ContactSet(const Robot& robot, const std::vector<Contact>& contacts)
   }
 }
 
+void ContactSet::checkIndex(int k, const char* what) const {
+  if (k >= 0 && k < size()) return;
+  std::ostringstream msg;
+  msg << what << ": contact index " << k << " out of range ";
+  if (empty())
+    msg << "(the set has no contacts)";
+  else
+    msg << "[0, " << size() - 1 << "]";
+  throw std::invalid_argument(msg.str());
+}
+
 void ContactSet::setReference(int k, const pinocchio::SE3& oMref) {
-  if (k < 0 || k >= size())
-    throw std::out_of_range("ContactSet::setReference: no contact " + std::to_string(k));
+  checkIndex(k, "ContactSet::setReference");
+  checkPlacement(oMref, "ContactSet::setReference: the reference placement");
   items_[static_cast<std::size_t>(k)].reference = oMref;
 }
 
 void ContactSet::setReferencePosition(int k, const Eigen::Vector3d& p_ref) {
-  if (k < 0 || k >= size())
-    throw std::out_of_range("ContactSet::setReferencePosition: no contact " + std::to_string(k));
+  checkIndex(k, "ContactSet::setReferencePosition");
+  if (!p_ref.allFinite())
+    throw std::invalid_argument("ContactSet::setReferencePosition: p_ref contains NaN or infinite entries");
   items_[static_cast<std::size_t>(k)].reference.translation() = p_ref;
 }
 

@@ -191,6 +191,34 @@ Robot Robot::withLockedJoints(const std::vector<std::string>& joints, const Vect
   return Robot(pinocchio::buildReducedModel(*model_, ids, q_lock));
 }
 
+void checkPlacement(const pinocchio::SE3& placement, const char* what) {
+  const Eigen::Matrix3d& R = placement.rotation();
+  if (!R.allFinite() || !placement.translation().allFinite())
+    throw std::invalid_argument(std::string(what) + ": contains NaN or infinite entries");
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > kRotationTolerance || !(R.determinant() > 0))
+    throw std::invalid_argument(std::string(what) +
+                                ": the 3x3 block is not a rotation matrix (orthonormal with determinant +1)");
+}
+
+bool Robot::hasSameStructure(const pinocchio::Model& other) const {
+  const pinocchio::Model& m = *model_;
+  if (&other == &m) return true;
+  if (other.nq != m.nq || other.nv != m.nv || other.njoints != m.njoints || other.nframes != m.nframes ||
+      other.names != m.names || other.parents != m.parents || other.idx_qs != m.idx_qs ||
+      other.idx_vs != m.idx_vs)
+    return false;
+  for (int j = 0; j < m.njoints; ++j)
+    if (other.joints[j].shortname() != m.joints[j].shortname() ||
+        !other.jointPlacements[j].isApprox(m.jointPlacements[j], 1e-12))
+      return false;
+  for (int k = 0; k < m.nframes; ++k) {
+    const pinocchio::Frame &a = m.frames[k], &b = other.frames[k];
+    if (a.name != b.name || a.parentJoint != b.parentJoint || !a.placement.isApprox(b.placement, 1e-12))
+      return false;
+  }
+  return true;
+}
+
 std::vector<std::string> Robot::jointNames() const {
   return std::vector<std::string>(model_->names.begin() + 1, model_->names.end());
 }

@@ -89,8 +89,14 @@ Vector Robot::randomConfiguration() const {
 }
 
 Vector Robot::normalize(const ConstVectorRef& q) const {
+  if (q.size() != model_->nq || !q.allFinite()) checkConfiguration(q, "normalize(q)");  // throws
   Vector out = q;
   pinocchio::normalize(*model_, out);
+  // A zero quaternion or (cos, sin) pair has no direction: pinocchio leaves it as it is (not unit).
+  if (!pinocchio::isNormalized(*model_, out, 1e-8))
+    throw std::invalid_argument(
+        "normalize(q): a quaternion or a continuous joint's (cos, sin) pair of q has no unit direction "
+        "(zero, or too large for its norm); give q with moderate nonzero entries there");
   return out;
 }
 

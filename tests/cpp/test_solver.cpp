@@ -6,6 +6,9 @@
 #include <limits>
 #include <set>
 
+#include "kido/ocp/constraint.hpp"
+#include "kido/ocp/legged_costs.hpp"
+#include "kido/robot/contact_kinematics.hpp"
 #include "kido/solver/stage_kkt.hpp"
 #include "test_common.hpp"
 
@@ -637,6 +640,145 @@ TEST(Status, ConvergedResultIsConsistent) {
   const Matrix& dID = solver.stageData(0).dID;
   EXPECT_MATRIX_NEAR(Ku, Matrix(dID.leftCols(2 * n) + dID.rightCols(n) * solver.accelerationFeedbackGain()),
                      1e-12);
+}
+
+// --- (g) inputs found by fuzzing the Python API (tests/python/test_fuzz_api.py) ---------------------------
+
+TEST(Validation, StageIndicesAreChecked) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity(), 4);
+  EXPECT_EQ(problem->numInequalities(4), 0);  // the terminal stage
+  EXPECT_EQ(problem->numEqualities(4), 0);
+  EXPECT_EQ(problem->contacts().numForces(4), 0);
+  EXPECT_EQ(problem->numRunningCosts(3), 3);
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem->numInequalities(5); }, "stage 5 out of range [0, 4]"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem->numInequalities(-1); }, "stage -1 out of range [0, 4]"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem->numEqualities(-1); }, "out of range [0, 4]"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem->contacts().numForces(-1); }, "out of range [0, 4]"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem->numRunningCosts(4); }, "stage 4 out of range [0, 3]"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem->contacts().status(4); }, "0..3"));
+}
+
+TEST(Validation, HorizonHasAMaximum) {
+  const int N = kido::Problem::kMaxStages;
+  EXPECT_TRUE(throwsInvalidArgument([&] { (void)kido::Problem(panda(), 1.0, N + 1); },
+                                    "N must be at most " + std::to_string(N)));
+  EXPECT_EQ(kido::Problem(panda(), 1.0, 1000).numStages(), 1000);
+}
+
+// The default Baumgarte gains (time constant 4 Δτ) stay finite for any accepted Δτ: 0 for a huge one, and Δτ
+// below Problem::kMinTimeStep (where k_p = 1 / (4 Δτ)² overflows) is refused.
+TEST(Validation, ExtremeTimeSteps) {
+  const kido::Problem huge(panda(), 1.7e308, 1);
+  EXPECT_TRUE(std::isfinite(huge.baumgarteGains().k_p) && std::isfinite(huge.baumgarteGains().k_v));
+  EXPECT_TRUE(throwsInvalidArgument([] { (void)kido::Problem(panda(), 1e-160, 1); }, "time step"));
+  kido::Problem tiny(panda(), kido::Problem::kMinTimeStep, 1);
+  EXPECT_TRUE(std::isfinite(tiny.baumgarteGains().k_p));
+  EXPECT_TRUE(throwsInvalidArgument([&] { tiny.setBaumgarteTimeConstant(1e-160); }, "too small"));
+  const kido::BaumgarteGains gains = kido::baumgarteGainsFromTimeConstant(0.5);
+  EXPECT_DOUBLE_EQ(gains.k_p, 4.0);
+  EXPECT_DOUBLE_EQ(gains.k_v, 4.0);
+}
+
+TEST(Validation, BoxBoundsOfDifferentSizes) {
+  const auto robot = panda();
+  const Vector zero = Vector::Zero(robot->nv());
+  EXPECT_TRUE(
+      throwsInvalidArgument([&] { (void)kido::TorqueLimits(*robot, zero, Vector()); }, "size nv = 7"));
+  EXPECT_TRUE(
+      throwsInvalidArgument([&] { (void)kido::VelocityLimits(*robot, Vector(), zero); }, "size nv = 7"));
+}
+
+// A terminal inequality must fit the terminal stage's (q, v): an AffineInequality over (q, v, a, u) does not,
+// even with zero a and u columns.
+TEST(Validation, TerminalAffineInequalityNeedsTwoNvColumns) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), exampleInitialVelocity(), 4);
+  const int n = problem->robot().nv();
+  Matrix C = Matrix::Zero(3, 4 * n);
+  C(0, 0) = 1;
+  const auto over_controls = std::make_shared<kido::AffineInequality>(problem->robot(), C, Vector::Ones(3));
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem->addTerminalConstraint(over_controls); },
+                                    "a terminal AffineInequality needs C over (q, v)"));
+  EXPECT_NO_THROW(problem->addRunningConstraint(over_controls));
+  const Matrix Cqv = C.leftCols(2 * n);
+  EXPECT_NO_THROW(problem->addTerminalConstraint(
+      std::make_shared<kido::AffineInequality>(problem->robot(), Cqv, Vector::Ones(3))));
+  EXPECT_EQ(problem->numInequalities(4), 3);
+}
+
+// Frame and configuration costs hold frame indices and nq of their robot: a robot with the same nv but other
+// frames is refused; another Robot of the same model is the same robot.
+TEST(Validation, CostsOfAnotherRobot) {
+  const auto robot = panda();
+  pinocchio::Model renamed = robot->model();
+  for (auto& frame : renamed.frames)
+    if (frame.name == pandaHand()) frame.name = "panda_palm";
+  const auto other = std::make_shared<const kido::Robot>(renamed);
+  const auto same = std::make_shared<const kido::Robot>(robot->model());
+  EXPECT_TRUE(other->hasSameStructure(renamed));
+  EXPECT_FALSE(robot->hasSameStructure(renamed));
+  EXPECT_TRUE(robot->hasSameStructure(same->model()));
+  const auto hand =
+      std::make_shared<kido::FramePositionCost>(*robot, pandaHand(), Vector::Ones(3), Vector::Zero(3));
+  const auto posture =
+      std::make_shared<kido::ConfigurationCost>(*robot, Vector::Ones(7), robot->neutralConfiguration());
+  kido::Problem problem(other, 1.0, 4);
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem.addTerminalCost(hand); }, "joints or frames differ"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem.addRunningCost(posture, 2); }, "joints or frames differ"));
+  kido::Problem same_model(same, 1.0, 4);
+  EXPECT_NO_THROW(same_model.addTerminalCost(hand));
+  EXPECT_NO_THROW(same_model.addRunningCost(posture));
+}
+
+// A force cost reads f at its contact's offset: only a contact of the problem it is added to, on the same
+// frame and with the same dimension, may be its contact.
+TEST(Validation, ForceCostOfAnotherProblem) {
+  const auto robot = panda();
+  const Vector q = exampleInitialConfiguration();
+  kido::Problem surface(robot, 1.0, 3), point(robot, 1.0, 3), none(robot, 1.0, 3), twin(robot, 1.0, 3);
+  surface.addContact(pandaHand(), kido::ContactType::Surface6D, q);
+  point.addContact(pandaHand(), kido::ContactType::Point3D, q);
+  twin.addContact(pandaHand(), kido::ContactType::Point3D, q);
+  const auto wrench =
+      std::make_shared<kido::ContactForceCost>(surface, pandaHand(), Vector::Ones(6), Vector::Zero(6));
+  const auto force =
+      std::make_shared<kido::ContactForceCost>(twin, pandaHand(), Vector::Ones(3), Vector::Zero(3));
+  EXPECT_TRUE(throwsInvalidArgument([&] { point.addRunningCost(wrench); }, "does not declare"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { none.addRunningCost(force); }, "does not declare"));
+  EXPECT_NO_THROW(point.addRunningCost(force));  // the same contact, declared on another problem
+}
+
+TEST(Validation, RejectedFrictionCoefficientKeepsTheOldOne) {
+  kido::Problem problem(panda(), 1.0, 3);
+  problem.addContact(pandaHand(), kido::ContactType::Surface6D, exampleInitialConfiguration());
+  problem.setFrictionCoefficient(pandaHand(), 0.7);
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem.setFrictionCoefficient(pandaHand(), -1.0); }, "friction"));
+  EXPECT_EQ(problem.contacts().contact(0).friction, 0.7);
+  EXPECT_NO_THROW(problem.setCenterOfPressureLimits(pandaHand(), 0.05, 0.05));
+}
+
+TEST(Validation, ContactReferencesAreRigidTransforms) {
+  kido::Problem problem(panda(), 1.0, 3);
+  pinocchio::SE3 sheared = pinocchio::SE3::Identity();
+  sheared.rotation()(0, 1) = 0.5;
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { problem.addContact(pandaHand(), kido::ContactType::Surface6D, sheared); }, "not a rotation"));
+  problem.addContact(pandaHand(), kido::ContactType::Surface6D, pinocchio::SE3::Identity());
+  EXPECT_TRUE(throwsInvalidArgument([&] { problem.setContactReference(0, sheared); }, "not a rotation"));
+  EXPECT_TRUE(
+      throwsInvalidArgument([&] { problem.setContactReference(1, sheared); }, "index 1 out of range"));
+  kido::ContactSet contacts(*panda(), {{pandaHand(), kido::ContactType::Point3D}});
+  EXPECT_TRUE(throwsInvalidArgument([&] { contacts.setReference(0, sheared); }, "not a rotation"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [&] { contacts.setReferencePosition(0, Eigen::Vector3d::Constant(kNaN)); }, "NaN"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { contacts.setReferencePosition(1, Eigen::Vector3d::Zero()); },
+                                    "contact index 1 out of range [0, 0]"));
+}
+
+TEST(Validation, NormalizeRejectsNonFiniteConfigurations) {
+  EXPECT_TRUE(throwsInvalidArgument([] { panda()->normalize(Vector::Constant(7, kNaN)); }, "NaN"));
+  EXPECT_TRUE(throwsInvalidArgument([] { panda()->normalize(Vector::Zero(3)); }, "size nq = 7"));
+  EXPECT_TRUE(throwsInvalidArgument(
+      [] { continuousChain()->normalize(Vector::Zero(continuousChain()->nq())); }, "has no unit direction"));
 }
 
 }  // namespace

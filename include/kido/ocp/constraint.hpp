@@ -129,7 +129,7 @@ class TorqueLimits : public BoxConstraint {
   TorqueLimits(const Robot& robot, const Vector& lower, const Vector& upper);
 };
 
-/// C y <= d for user-defined limits; C is m x 4nv over (q, v, a, u), or m x 2nv over (q, v) (then it may
+/// C y <= d for user-defined limits; C is m x 4nv over (q, v, a, u), or m x 2nv over (q, v) (only then may it
 /// also be a terminal constraint).
 class AffineInequality : public Inequality {
  public:
@@ -139,7 +139,9 @@ class AffineInequality : public Inequality {
   const Vector& d() const { return d_; }
   void setBound(const Vector& d);
 
-  bool dependsOnControls() const override { return depends_on_controls_; }
+  /// By shape: C over (q, v, a, u) (4 nv columns) needs a running stage, even where its a and u columns
+  /// are zero (at the terminal stage its Jacobian would not fit the (q, v) layout).
+  bool dependsOnControls() const override { return C_.cols() == 4 * nv(); }
   bool couplesControls() const override { return couples_controls_; }
   void calc(ConstraintData& data, const Robot& robot, const StagePoint& y) const override;
   void addJacobianTransposeTimes(const ConstraintData& data, const ConstVectorRef& w, double scale,
@@ -151,7 +153,7 @@ class AffineInequality : public Inequality {
  private:
   Matrix C_;
   Vector d_;
-  bool depends_on_controls_ = false, couples_controls_ = false;
+  bool couples_controls_ = false;
 };
 
 }  // namespace kido

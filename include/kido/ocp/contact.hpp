@@ -37,7 +37,7 @@ class ContactSchedule {
   explicit ContactSchedule(int num_stages = 1);
 
   /// Declares a contact, active at every stage; returns its index. Throws std::invalid_argument for an
-  /// unknown frame, a frame declared twice, or a non-finite reference.
+  /// unknown frame, a frame declared twice, or a reference that is not finite with a rotation block.
   int add(const Robot& robot, const std::string& frame, ContactType type, const pinocchio::SE3& reference);
   int size() const { return static_cast<int>(contacts_.size()); }
   const ContactDeclaration& contact(int k) const { return contacts_[k]; }
@@ -49,9 +49,12 @@ class ContactSchedule {
   /// status[k]: contact k active at `stage`. Throws unless status has one entry per declared contact.
   void setStatus(int stage, const std::vector<bool>& status);
   bool active(int stage, int contact) const { return status_[stage][contact]; }
+  /// active(stage, k) for every declared contact k; throws std::invalid_argument unless 0 <= stage < N.
+  std::vector<bool> status(int stage) const;
   /// Indices of the contacts active at `stage`, in declaration order (the order of f_i's blocks).
   const std::vector<int>& activeContacts(int stage) const { return active_[stage]; }
-  /// nf_i: the size of f_i at `stage` (0 at the terminal stage N).
+  /// nf_i: the size of f_i at `stage` (0 at the terminal stage N); throws std::invalid_argument unless
+  /// 0 <= stage <= N.
   int numForces(int stage) const;
   /// Offset of contact k's block in f_i, or -1 if it is inactive at `stage`.
   int forceOffset(int stage, int contact) const { return offsets_[stage][contact]; }
@@ -71,7 +74,8 @@ class ContactSchedule {
 
 /// Gains of critically damped contact-error dynamics e'' + k_v e' + k_p e = 0 with both poles at
 /// -1/time_constant: k_v = 2 / t_c, k_p = 1 / t_c². With forward Euler the discrete velocity error is stable
-/// for k_v Δτ < 2, i.e. t_c > Δτ; a few Δτ is the sensible range. Throws unless t_c is finite and > 0.
+/// for k_v Δτ < 2, i.e. t_c > Δτ; a few Δτ is the sensible range. Throws unless t_c is finite and > 0 and
+/// k_p is finite (t_c above ~1e-154 s).
 BaumgarteGains baumgarteGainsFromTimeConstant(double time_constant);
 
 }  // namespace kido

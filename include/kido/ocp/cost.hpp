@@ -64,6 +64,9 @@ class CostTerm {
 
   const std::string& name() const { return name_; }
   StageVariable variable() const { return variable_; }
+  /// The model of the robot the cost was built for, where the cost depends on more of it than nv (frame
+  /// indices, nq); null otherwise. Problem accepts the cost only for a robot of the same structure.
+  const std::shared_ptr<const pinocchio::Model>& robotModel() const { return robot_model_; }
   int residualSize() const { return static_cast<int>(weight_.size()); }
   const Vector& weight() const { return weight_; }
   void setWeight(const Vector& weight);
@@ -92,6 +95,7 @@ class CostTerm {
   std::string name_;
   StageVariable variable_;
   Vector weight_;
+  std::shared_ptr<const pinocchio::Model> robot_model_;  // set by costs that depend on the robot's structure
 };
 
 /// Throws std::invalid_argument unless v has the given size and finite entries.

@@ -35,6 +35,7 @@ class ContactForceCost : public CostTerm {
   ContactForceCost(const Problem& problem, const std::string& frame, const Vector& weight,
                    const Vector& reference);
   int contact() const { return contact_; }
+  const std::string& frameName() const { return frame_; }
   const Vector& reference() const { return reference_; }
   void setReference(const Vector& reference);
   std::unique_ptr<CostData> createData(const Robot& robot) const override;
@@ -46,6 +47,7 @@ class ContactForceCost : public CostTerm {
 
  private:
   int contact_;
+  std::string frame_;
   Vector reference_;
 };
 

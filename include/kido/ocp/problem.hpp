@@ -13,13 +13,22 @@
 namespace kido {
 
 using CostPtr = std::shared_ptr<const CostTerm>;
+class ContactForceCost;
 
 class Problem {
  public:
-  /// Throws std::invalid_argument unless horizon > 0 (finite) and num_stages >= 1.
+  /// The largest N: a horizon's workspaces grow linearly with N (a solver for the Panda needs ~20 kB per
+  /// stage), and N beyond this is a mistake rather than a plan (10^5 stages of 1 ms are 100 s).
+  static constexpr int kMaxStages = 100000;
+  /// The smallest Δτ = T / N: the default Baumgarte gains, k_p = 1 / (4 Δτ)², overflow below ~1e-154 s.
+  static constexpr double kMinTimeStep = 1e-150;
+  /// Throws std::invalid_argument unless horizon > 0 (finite), 1 <= num_stages <= kMaxStages and
+  /// horizon / num_stages >= kMinTimeStep.
   Problem(std::shared_ptr<const Robot> robot, double horizon, int num_stages);
 
-  /// Adds a running cost to every stage 0..N-1.
+  /// Adds a running cost to every stage 0..N-1. Costs are checked against this problem: a cost of a robot
+  /// of another structure (Robot::hasSameStructure) or a ContactForceCost of a contact this problem does not
+  /// declare (same index, frame and dimension) throws std::invalid_argument.
   void addRunningCost(CostPtr cost);
   /// Adds a running cost to stage i only (0 <= i < N), e.g. for stage-wise references.
   void addRunningCost(CostPtr cost, int stage);
@@ -31,7 +40,8 @@ class Problem {
   void addRunningConstraint(ConstraintPtr constraint);
   /// Adds it to stage i only (0 <= i < N), e.g. for per-stage bounds.
   void addRunningConstraint(ConstraintPtr constraint, int stage);
-  /// Adds an inequality on (q_N, v_N); it must not depend on a or u.
+  /// Adds an inequality on (q_N, v_N); it must not depend on a or u (Inequality::dependsOnControls: an
+  /// AffineInequality needs C over (q, v), 2 nv columns).
   void addTerminalConstraint(ConstraintPtr constraint);
   void clearConstraints();
 
@@ -60,8 +70,9 @@ class Problem {
   /// True if the stages carry equalities (5): a floating base (zero torque on its 6 passive joints) or a
   /// contact. The solver then uses its contact path (general A_i, stage equalities in the Riccati step).
   bool hasStageEqualities() const { return robot_->hasFloatingBase() || !contacts_.empty(); }
-  /// Number of equalities of stage i < N: the passive joints plus every active contact's dimension.
-  int numEqualities(int stage) const { return robot_->numPassiveJoints() + contacts_.numForces(stage); }
+  /// Number of equalities of stage i < N: the passive joints plus every active contact's dimension; 0 at the
+  /// terminal stage N (no torques, no forces). Throws unless 0 <= stage <= N.
+  int numEqualities(int stage) const;
 
   /// Initial state (q̄, v̄) of (3). Throws on wrong sizes or non-finite values.
   void setInitialState(const Vector& q0, const Vector& v0);
@@ -78,8 +89,10 @@ class Problem {
   /// The inequalities of stage i < N: the user's, then the contact cones of its active contacts.
   const std::vector<ConstraintPtr>& runningConstraints(int stage) const { return stage_constraints_[stage]; }
   const std::vector<ConstraintPtr>& terminalConstraints() const { return terminal_constraints_; }
-  /// Number of scalar inequalities at stage i (i == N: terminal).
+  /// Number of scalar inequalities at stage i (i == N: terminal). Throws unless 0 <= stage <= N.
   int numInequalities(int stage) const;
+  /// Number of running costs of stage i; throws unless 0 <= stage < N.
+  int numRunningCosts(int stage) const;
   bool hasInequalities() const;
   bool needsKinematics(int stage) const;  ///< stage == N for the terminal stage
   /// Increases whenever costs or constraints are added or removed, so solvers can rebuild their workspaces.
@@ -87,6 +100,8 @@ class Problem {
 
  private:
   void checkCost(const CostPtr& cost) const;
+  void checkForceCost(const ContactForceCost& cost) const;
+  void checkStage(int stage, int last, const char* what) const;  // 0 <= stage <= last
   void checkConstraint(const ConstraintPtr& constraint) const;
   void refreshStageConstraints();
   std::shared_ptr<const Robot> robot_;

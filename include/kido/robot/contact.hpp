@@ -58,7 +58,9 @@ class ContactSet {
   const Item& operator[](int k) const { return items_[static_cast<std::size_t>(k)]; }
   bool hasPoint3D() const { return has_point_; }
 
-  /// Where contact k is held: the world placement oMref (Surface6D) or its translation (Point3D).
+  /// Where contact k is held: the world placement oMref (Surface6D) or its translation (Point3D). Throws
+  /// std::invalid_argument unless 0 <= k < size() and the placement is finite with a rotation block
+  /// (checkPlacement), or p_ref finite.
   void setReference(int k, const pinocchio::SE3& oMref);
   void setReferencePosition(int k, const Eigen::Vector3d& p_ref);
   /// Every reference from the contact frames' placements at q: the contacts are held where they are at q.
@@ -69,6 +71,7 @@ class ContactSet {
   void checkRobot(const Robot& robot, const char* what) const;
 
  private:
+  void checkIndex(int k, const char* what) const;
   std::vector<Item> items_;
   int dimension_ = 0;
   bool has_point_ = false;

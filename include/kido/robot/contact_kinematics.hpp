@@ -32,6 +32,8 @@ struct BaumgarteGains {
   double k_p = 0;  ///< on the position error, 1/s²
   double k_v = 0;  ///< on the velocity, 1/s
 };
+/// Throws std::invalid_argument (the message starts with `what`) unless both gains are finite and >= 0.
+void checkBaumgarteGains(const BaumgarteGains& gains, const char* what);
 
 /// The contact equalities of (5), stacked like f: r_k = acc_k + k_v vel_k + k_p err_k with
 ///  - Point3D (world axes): acc = classical acceleration of the frame origin (the spatial acceleration's

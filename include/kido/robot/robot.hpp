@@ -35,6 +35,12 @@ struct RobotData {
   ContactWorkspace contact;
 };
 
+/// Throws std::invalid_argument (the message starts with `what`) unless the placement's entries are finite
+/// and its 3x3 block is a rotation: |RᵀR - I| <= kRotationTolerance (Frobenius norm), det R > 0.
+/// Allocation-free when it passes.
+void checkPlacement(const pinocchio::SE3& placement, const char* what);
+constexpr double kRotationTolerance = 1e-6;
+
 class Robot {
  public:
   /// Takes a copy of the model (reference configurations included). Throws std::invalid_argument on an
@@ -57,6 +63,13 @@ class Robot {
   int nq() const { return model_->nq; }
   int nv() const { return model_->nv; }
   const pinocchio::Model& model() const { return *model_; }
+  /// The model, shared: copies of a Robot share it, so objects built for a robot can remember which it was.
+  const std::shared_ptr<const pinocchio::Model>& modelPtr() const { return model_; }
+  /// True if `model` is this robot's model or has the same kinematic structure: joints (names, types,
+  /// parents, placements, q/v indices) and frames (names, parent joints, placements). Inertias, limits and
+  /// reference configurations may differ. Objects that store frame indices or nq (frame and configuration
+  /// costs) are valid exactly for such models.
+  bool hasSameStructure(const pinocchio::Model& model) const;
   const std::string& name() const { return model_->name; }
   std::vector<std::string> jointNames() const;
   /// True when the manifold difference has identity Jacobians (revolute, prismatic, continuous joints):
