@@ -111,12 +111,14 @@ void setGuess(Solver& solver, const std::optional<RowMatrix>& q, const std::opti
 }  // namespace
 
 void bindSolver(nb::module_& m) {
-  nb::class_<SolverOptions>(m, "SolverOptions", "Options of kido.Solver.")
-      .def(nb::init<>())
+  nb::class_<SolverOptions> options(m, "SolverOptions", "Options of kido.Solver.");
+  options.attr("max_threads") = SolverOptions::kMaxThreads;
+  options.def(nb::init<>())
       .def_rw("max_iterations", &SolverOptions::max_iterations)
       .def_rw("kkt_tolerance", &SolverOptions::kkt_tolerance,
               "Stop when the KKT error (l2 norm) is at most this.")
-      .def_rw("threads", &SolverOptions::threads, "OpenMP threads over stages (Algorithm 1, lines 1–3, 7–9).")
+      .def_rw("threads", &SolverOptions::threads,
+              "OpenMP threads over stages (Algorithm 1, lines 1–3, 7–9), 1 to SolverOptions.max_threads.")
       .def_rw("verbose", &SolverOptions::verbose, "Print an iteration table.")
       .def_rw("line_search", &SolverOptions::line_search,
               "Backtracking on an l1 merit function (True) or full Newton steps (False).")

@@ -66,7 +66,9 @@ void SolverOptions::check() const {
   auto fail = [](const std::string& msg) { throw std::invalid_argument("kido.SolverOptions: " + msg); };
   if (max_iterations < 0) fail("max_iterations must be >= 0");
   if (!(kkt_tolerance > 0) || !std::isfinite(kkt_tolerance)) fail("kkt_tolerance must be finite and > 0");
-  if (threads < 1) fail("threads must be >= 1");
+  if (threads < 1 || threads > kMaxThreads)
+    fail("threads must be >= 1 and <= " + std::to_string(kMaxThreads) + " (SolverOptions.max_threads), got " +
+         std::to_string(threads));
   if (!(armijo > 0 && armijo < 0.5)) fail("armijo must be in (0, 0.5)");
   if (!(backtracking > 0 && backtracking < 1)) fail("backtracking must be in (0, 1)");
   if (!(min_step > 0 && min_step < 1)) fail("min_step must be in (0, 1)");
@@ -104,8 +106,7 @@ Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
   reserveRobotData();
   reason_.reserve(400);  // every reason fits: setting it never allocates
   barrier_ = options_.barrier_init;
-  rebuildIfProblemChanged();
-  initializeFromInitialState();
+  initializeFromInitialState();  // builds the workspaces first
 }
 
 void Solver::reserveRobotData() {
@@ -116,6 +117,8 @@ void Solver::reserveRobotData() {
 void Solver::rebuildIfProblemChanged() {
   if (!stages_.empty() && structure_version_ == problem_->structureVersion()) return;
   evaluated_ = false;
+  // A contact declared since the last build switches a fixed-base problem to the contact path.
+  contact_path_ = problem_->hasStageEqualities();
   const int N = problem_->numStages();
   stages_.clear();
   for (int i = 0; i < N; ++i)
@@ -150,6 +153,17 @@ void Solver::rebuildContactPath() {
     direction_.df[i] = Vector::Zero(problem_->contacts().numForces(i));
     direction_.mu[i] = Vector::Zero(problem_->numEqualities(i));
   }
+}
+
+double Solver::unscaledPrimalResidual() const {
+  // The KKT error weighs (2) and (5) by Δτ, as they enter the Lagrangian: for Δτ << 1 it is small at
+  // iterates whose torques are far from ID(q, v, a). Convergence needs them small by themselves too.
+  double squared = 0;
+  for (const auto& st : stages_) {
+    squared += st->id_residual.squaredNorm();
+    if (st->contact) squared += st->contact->equality.squaredNorm();
+  }
+  return std::sqrt(squared);
 }
 
 void Solver::initializeContactForces() {
@@ -188,6 +202,7 @@ void Solver::initializeFromInitialState() {
   // The paper's Fig. 2 initialisation: every (q_i, v_i) at the initial state, a_i = 0, u_i = 0 and all
   // multipliers 0. The first Newton step makes u consistent with (2) whatever u was (u enters the
   // condensed system only through ID - u and L_u, whose combination is independent of u).
+  rebuildIfProblemChanged();  // the slacks below are sized by the stage workspaces
   evaluated_ = false;
   const int N = problem_->numStages();
   for (int i = 0; i <= N; ++i) {
@@ -267,6 +282,7 @@ void Solver::setBarrier(double barrier) {
 
 void Solver::setInitialGuess(const Solution& guess) {
   checkSolution(guess, problem_->robot(), problem_->numStages());
+  rebuildIfProblemChanged();  // slacksValid and initializeSlacks read the stage workspaces
   evaluated_ = false;
   for (int i = 0; i < problem_->numStages(); ++i) {
     const auto bad = [&](const Vector& x, int size) {
@@ -603,7 +619,10 @@ SolverResult Solver::solve() {
   auto elapsed_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); };
   options_.check();
   SolverResult result;
-  result.history.reserve(options_.max_iterations + 1);
+  // Reserved so that iterations do not allocate, up to a cap: max_iterations may be huge (a solve that
+  // converges in 3 iterations must not reserve gigabytes); beyond it the history grows as needed.
+  const long reserved = std::min<long>(options_.max_iterations + 1L, SolverResult::kReservedHistory);
+  result.history.reserve(static_cast<std::size_t>(reserved));
   if (options_.verbose) printIterationHeader(*problem_, options_);
   double rho = 0;
   const bool interior_point = problem_->hasInequalities();
@@ -646,7 +665,8 @@ SolverResult Solver::solve() {
       result.status = SolverStatus::NumericalFailure;
       describeNonFinite("the iterate");
       result.reason = reason_;
-    } else if (kkt <= options_.kkt_tolerance) {
+    } else if (kkt <= options_.kkt_tolerance && max_violation_ <= options_.kkt_tolerance &&
+               unscaledPrimalResidual() <= options_.kkt_tolerance) {
       result.status = SolverStatus::Converged;
       result.reason = "KKT error below tolerance";
       if (contact_path_)

@@ -8,7 +8,8 @@
 //    and after a warm-up of the OpenMP team (2 threads): zero allocations.
 //  - Solver::solve() (verbose = false), with and without line search, cold (several iterations) and
 //    warm-started (0 iterations): the only allocations are the two buffers owned by the returned
-//    SolverResult (its history, reserved once with max_iterations + 1 entries, and its reason string).
+//    SolverResult (its history, reserved once with min(max_iterations + 1, kReservedHistory) entries, and
+//    its reason string).
 //    The count does not depend on the number of iterations, so no iteration allocates.
 //  - An MPC loop (Problem::setInitialState + solve() with max_iterations = 1 per control period): the same
 //    two result buffers per period, nothing else; setInitialState + evaluate + computeDirection: zero.
@@ -20,6 +21,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
@@ -27,8 +29,8 @@
 #include <new>
 
 #include "constrained_lq_testing.hpp"
-#include "legged_common.hpp"
 #include "kido/ocp/constraint.hpp"
+#include "legged_common.hpp"
 #include "legged_test_robots.hpp"
 #include "test_common.hpp"
 
@@ -224,9 +226,11 @@ TEST(Allocation, EvaluateAndComputeDirectionAllocateNothing) {
 }
 
 /// solve()'s allocations must be exactly the returned result's two buffers: the history (reserved with
-/// max_iterations + 1 entries) and the reason string (longer than the small-string buffer).
+/// min(max_iterations + 1, kReservedHistory) entries) and the reason string (longer than the small-string
+/// buffer).
 void expectOnlyResultAllocations(const Allocations& a, const SolverResult& r, const SolverOptions& o) {
-  const size_t history_bytes = static_cast<size_t>(o.max_iterations + 1) * sizeof(kido::IterationStats);
+  const long rows = std::min<long>(o.max_iterations + 1L, SolverResult::kReservedHistory);
+  const size_t history_bytes = static_cast<size_t>(rows) * sizeof(kido::IterationStats);
   ASSERT_GT(r.reason.size(), 15u) << "the test assumes a heap-allocated reason string";
   EXPECT_EQ(a.count, 2) << a << " (history buffer: " << history_bytes << " bytes, reason: '" << r.reason
                         << "')";
@@ -267,6 +271,24 @@ TEST(Allocation, SolveAllocatesOnlyItsResult) {
       expectOnlyResultAllocations(b, warm, options);
     }
   }
+}
+
+// max_iterations is a limit: a huge one reserves kReservedHistory rows, not max_iterations + 1, and the solve
+// still allocates only its result.
+TEST(Allocation, HugeMaxIterationsReservesACappedHistory) {
+  Rng rng(10);
+  const auto problem = fullProblem(rng, 20);
+  SolverOptions options;
+  options.max_iterations = std::numeric_limits<int>::max();
+  options.kkt_tolerance = 1e-6;
+  Solver solver(problem, options);
+  solver.solve();  // warm-up
+  solver.initializeFromInitialState();
+  SolverResult result;
+  const Allocations a = countAllocations([&] { result = solver.solve(); });
+  ASSERT_TRUE(result.converged()) << result.reason;
+  expectOnlyResultAllocations(a, result, options);
+  EXPECT_EQ(result.history.capacity(), static_cast<std::size_t>(SolverResult::kReservedHistory));
 }
 
 // With the exact Hessian, an iteration whose Q_ww is indefinite falls back to the Gauss-Newton direction

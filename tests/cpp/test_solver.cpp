@@ -781,4 +781,86 @@ TEST(Validation, NormalizeRejectsNonFiniteConfigurations) {
       [] { continuousChain()->normalize(Vector::Zero(continuousChain()->nq())); }, "has no unit direction"));
 }
 
+TEST(Validation, ThreadsHaveAMaximum) {
+  SolverOptions o;
+  o.threads = SolverOptions::kMaxThreads;
+  EXPECT_NO_THROW(o.check());
+  o.threads = SolverOptions::kMaxThreads + 1;
+  EXPECT_TRUE(throwsInvalidArgument([&] { o.check(); }, "threads must be >= 1 and <= 256"));
+}
+
+// The solver picks up a contact declared after it was built: the contact path (forces, equalities (5)), and
+// from the contact-free warm start the solution a solver built with the contact finds.
+TEST(Solver, ContactDeclaredAfterConstructionIsUsed) {
+  const Vector q0 = exampleInitialConfiguration();
+  auto problem = makeArmReachingProblem(q0, Vector::Zero(7), 5);
+  Solver solver(problem);
+  ASSERT_TRUE(solver.solve().converged());
+  ASSERT_FALSE(solver.usesContactPath());
+  problem->addContact(pandaHand(), kido::ContactType::Point3D, q0);
+  const SolverResult result = solver.solve();
+  ASSERT_TRUE(result.converged()) << result.reason;
+  EXPECT_TRUE(solver.usesContactPath());
+  const kido::Robot& robot = problem->robot();
+  kido::ContactSet contacts(robot, {{pandaHand(), kido::ContactType::Point3D}});
+  contacts.setReference(0, problem->contacts().contact(0).reference);
+  kido::RobotData data = robot.createData();
+  Vector residual(3);
+  const kido::Solution& x = solver.solution();
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(x.f[i].size(), 3);
+    kido::contactResidual(robot, data, contacts, problem->baumgarteGains(), x.q[i], x.v[i], x.a[i], residual);
+    EXPECT_LE(residual.norm(), 1e-8) << "stage " << i;
+  }
+  Solver fresh(problem);
+  ASSERT_TRUE(fresh.solve().converged());
+  for (int i = 0; i <= 5; ++i) EXPECT_MATRIX_NEAR(x.q[i], fresh.solution().q[i], 1e-6);
+}
+
+// reset() and setInitialGuess() after a constraint was added size the slacks by the new structure.
+TEST(Solver, ResetAfterNewConstraintsRebuilds) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), Vector::Zero(7), 4);
+  Solver solver(problem);
+  problem->addRunningConstraint(std::make_shared<kido::TorqueLimits>(problem->robot()));
+  solver.initializeFromInitialState();
+  for (int i = 0; i <= 4; ++i) EXPECT_EQ(solver.solution().s[i].size(), problem->numInequalities(i));
+  problem->addRunningConstraint(std::make_shared<kido::VelocityLimits>(problem->robot()));
+  solver.setInitialGuess(solver.solution());
+  for (int i = 0; i <= 4; ++i) EXPECT_EQ(solver.solution().nu[i].size(), problem->numInequalities(i));
+  EXPECT_TRUE(solver.solve().converged());
+}
+
+// The KKT error weighs (2) and (7) by Δτ; with Δτ = 1e-8 it was below the tolerance at iterates far off the
+// torque limits and the inverse dynamics. Converged now means both hold to the tolerance by themselves.
+TEST(Status, TinyTimeStepConvergesOnTheConstraints) {
+  const auto robot = panda();
+  const int n = robot->nv();
+  auto problem = std::make_shared<kido::Problem>(robot, 1e-8, 1);
+  problem->setInitialState(exampleInitialConfiguration(), Vector::Zero(n));
+  problem->addRunningCost(std::make_shared<kido::TorqueCost>(*robot, Vector::Ones(n)));
+  problem->addRunningConstraint(
+      std::make_shared<kido::TorqueLimits>(*robot, Vector::Constant(n, 10.0), Vector::Constant(n, 20.0)));
+  Solver solver(problem);
+  const SolverResult result = solver.solve();
+  ASSERT_TRUE(result.converged()) << result.reason;
+  const kido::Solution& x = solver.solution();
+  EXPECT_LE(result.max_violation, 1e-8);
+  EXPECT_GE(x.u[0].minCoeff(), 10.0 - 1e-8);
+  kido::RobotData data = robot->createData();
+  robot->rnea(data, x.q[0], x.v[0], x.a[0]);
+  EXPECT_LE((data.pin.tau - x.u[0]).norm(), 1e-8);
+}
+
+// max_iterations is a limit, not a size: INT_MAX is valid, and the history holds the iterations taken.
+TEST(Status, LargestMaxIterations) {
+  auto problem = makeArmReachingProblem(exampleInitialConfiguration(), Vector::Zero(7), 5);
+  SolverOptions options;
+  options.max_iterations = std::numeric_limits<int>::max();
+  Solver solver(problem, options);
+  const SolverResult result = solver.solve();
+  ASSERT_TRUE(result.converged()) << result.reason;
+  EXPECT_EQ(result.history.size(), static_cast<std::size_t>(result.iterations + 1));
+  EXPECT_LE(result.history.capacity(), static_cast<std::size_t>(SolverResult::kReservedHistory));
+}
+
 }  // namespace

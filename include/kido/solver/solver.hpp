@@ -61,6 +61,9 @@ struct SolverOptions {
   /// when contact Jacobians lose rank. The step then solves D̃ Δz + d = δ μ (an inexact Newton step; the
   /// KKT error is always evaluated exactly). 0 gives the exact Newton step.
   double contact_regularization = 1e-9;
+  /// The largest `threads`: each thread has its own workspace and stack, and more threads than stages
+  /// (N + 1) or cores never help.
+  static constexpr int kMaxThreads = 256;
   /// Throws std::invalid_argument on out-of-range values.
   void check() const;
 };
@@ -90,7 +93,10 @@ struct SolverResult {
   double solve_time_ms = 0;
   double barrier = 0;        ///< final ε (0 without inequalities)
   double max_violation = 0;  ///< largest violation of an inequality g(y) <= 0 at the result
+  /// One row per iterate; solve() reserves min(max_iterations + 1, kReservedHistory) rows up front (its
+  /// iterations allocate nothing up to there; a longer solve grows the history).
   std::vector<IterationStats> history;
+  static constexpr int kReservedHistory = 1000;
   bool converged() const { return status == SolverStatus::Converged; }
 };
 
@@ -102,6 +108,10 @@ class Solver {
   Solver& operator=(const Solver&) = delete;
 
   /// Newton iterations from the current iterate (warm start: the previous solution, or setInitialGuess).
+  /// Converged: the KKT error is at most kkt_tolerance, and so are the inverse dynamics (2) and contact
+  /// equalities (5) residual (l2 norm, without the Δτ the KKT error weighs them by) and the largest
+  /// inequality violation. solve(), evaluate(), initializeFromInitialState() and setInitialGuess() first
+  /// rebuild the workspaces if the problem's costs, constraints or contacts changed since.
   SolverResult solve();
   /// Every q_i = q̄, v_i = v̄, a_i = 0, u_i = 0, multipliers 0 (the paper's Fig. 2 set-up).
   void initializeFromInitialState();
@@ -145,7 +155,8 @@ class Solver {
 
  private:
   void rebuildIfProblemChanged();
-  void reserveRobotData();  // one pinocchio Data per thread of options_.threads
+  double unscaledPrimalResidual() const;  // (2) and (5) without their Δτ scaling
+  void reserveRobotData();                // one pinocchio Data per thread of options_.threads
   void evaluateAt(const Solution& s, bool exact_hessian);
   void rebuildContactPath();
   void resizeContactVariables(Solution& s) const;
