@@ -173,7 +173,9 @@ StageSolveStatus solveBySchurComplement(const ConstrainedLQStage& s, double delt
   auto S = work.S.topLeftCorner(c, c), Sinv = work.Sinv.topLeftCorner(c, c);
   S.setZero();
   S.diagonal().setConstant(delta);
-  S.selfadjointView<Lower>().rankUpdate(V.transpose());
+  // Without constraints (c = 0) V is an empty block, whose data Eigen sets to null, and Eigen's rank update
+  // still forms references into it (UBSan: reference binding to null pointer). The update is a no-op then.
+  if (c > 0) S.selfadjointView<Lower>().rankUpdate(V.transpose());
   if (!choleskyInPlace(S, kSingularPivotRatio)) return StageSolveStatus::singular;
   lowerTriangularInverse(S, Sinv);
   // [K_μ k_μ] = S⁻¹ (Vᵀ Z - r) = M⁻ᵀ M⁻¹ (Vᵀ Z - r), S = M Mᵀ (M in S's storage).

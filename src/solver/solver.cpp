@@ -100,7 +100,7 @@ Solver::Solver(std::shared_ptr<const Problem> problem, SolverOptions options)
 
 void Solver::reserveRobotData() {
   while (static_cast<int>(robot_data_.size()) < options_.threads)
-    robot_data_.push_back(problem_->robot().createData());
+    robot_data_.emplace_back(problem_->robot().model());  // in place: see robot_data_
 }
 
 void Solver::rebuildIfProblemChanged() {

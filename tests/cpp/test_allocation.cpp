@@ -1,7 +1,8 @@
 // Heap allocations of the solver after set-up. This executable replaces malloc, calloc, realloc,
 // memalign, aligned_alloc, posix_memalign and the global operator new/delete (ELF interposition: every
 // shared library of the process, libstdc++, libgomp and libpinocchio included, calls these). While
-// a counting window is open, every allocation from any thread is counted and its size recorded.
+// a counting window is open, every allocation from any thread is counted and its size recorded. Under
+// AddressSanitizer (scripts/sanitize.sh) ASan's allocator counts them instead, through its malloc hook.
 //
 // What is covered:
 //  - Solver::evaluate() + Solver::computeDirection(), from the first call after construction (1 thread)
@@ -27,8 +28,8 @@
 #include <new>
 
 #include "constrained_lq_testing.hpp"
-#include "legged_common.hpp"
 #include "kido/ocp/constraint.hpp"
+#include "legged_common.hpp"
 #include "legged_test_robots.hpp"
 #include "test_common.hpp"
 
@@ -59,6 +60,29 @@ inline void record(size_t size) {
 }
 }  // namespace alloc_count
 
+// AddressSanitizer must own the allocation functions (its allocator adds the redzones and shadow state):
+// with the replacements below glibc's heap and ASan's are mixed (a block of one is freed or reallocated by
+// the other, from ASan's own initialisation on) and the process crashes at start-up. Under ASan nothing is
+// replaced; ASan's allocator calls a malloc hook for every allocation it serves (malloc, calloc, realloc,
+// the aligned ones, operator new), each once, as the replacements count them.
+#if defined(__SANITIZE_ADDRESS__)
+#define KIDO_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define KIDO_TEST_ASAN 1
+#endif
+#endif
+
+#ifdef KIDO_TEST_ASAN
+// From <sanitizer/allocator_interface.h>, which GCC does not install. Returns 0 if not installed.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
+                                                         void (*free_hook)(const volatile void*));
+namespace alloc_count {
+void asanMallocHook(const volatile void*, size_t size) { record(size); }
+void asanFreeHook(const volatile void*) {}  // required: ASan refuses a null free hook
+const bool hook_installed = __sanitizer_install_malloc_and_free_hooks(asanMallocHook, asanFreeHook) != 0;
+}  // namespace alloc_count
+#else
 extern "C" {
 void* malloc(size_t size) noexcept {
   alloc_count::record(size);
@@ -113,6 +137,7 @@ void operator delete(void* p, std::align_val_t) noexcept { free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { free(p); }
 void operator delete(void* p, size_t, std::align_val_t) noexcept { free(p); }
 void operator delete[](void* p, size_t, std::align_val_t) noexcept { free(p); }
+#endif  // KIDO_TEST_ASAN
 
 namespace {
 
@@ -149,6 +174,10 @@ Allocations countAllocations(F&& fn) {
 volatile void* g_sink;
 
 TEST(Allocation, CounterSeesAllocations) {
+#ifdef KIDO_TEST_ASAN
+  // Without the hook every count would be 0 and the tests below would pass without counting anything.
+  ASSERT_TRUE(alloc_count::hook_installed) << "ASan refused the malloc hook";
+#endif
   EXPECT_GE(countAllocations([] { g_sink = malloc(24); }).count, 1);
   free(const_cast<void*>(g_sink));
   EXPECT_GE(countAllocations([] {

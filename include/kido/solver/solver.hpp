@@ -2,6 +2,7 @@
 // The paper's IDRR solver (Algorithm 1): Newton iterations on the inverse-dynamics KKT system with the
 // torques condensed out, a Riccati recursion on the condensed system and a full or backtracking step.
 
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -166,7 +167,11 @@ class Solver {
   Solution solution_, trial_;
   Direction direction_;
   std::vector<std::unique_ptr<StageKKTData>> stages_;  // N + 1, the last is the terminal stage
-  std::vector<RobotData> robot_data_;                  // pinocchio's workspace, one per thread
+  // pinocchio's workspace, one per thread. A deque, so that elements are built in place and never move when
+  // options().threads grows: pinocchio::Data declares its copy constructor (so has no move constructor),
+  // moving a RobotData copies it, and that copy reads the uninitialised m_info of the Data's never-computed
+  // Eigen::LLT members (undefined behaviour, reported by UBSan).
+  std::deque<RobotData> robot_data_;
   RiccatiRecursion riccati_;
   bool contact_path_ = false;
   std::unique_ptr<ConstrainedRiccati> contact_riccati_;  // the contact path's LQ back-end
