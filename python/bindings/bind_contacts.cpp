@@ -63,8 +63,12 @@ void bindContacts(nb::module_& m) {
                    })
       .def(
           "set_reference_position",
-          [](ContactSet& c, int k, const Eigen::Vector3d& p) { c.setReferencePosition(k, p); }, "k"_a,
-          "p_ref"_a)
+          [](ContactSet& c, int k, const Vector& p) {
+            // A dynamic size, so that a wrong one is a ValueError saying so (a fixed 3-vector: a TypeError).
+            if (p.size() != 3) checkVector(p, 3, "ContactSet.set_reference_position(p_ref)");
+            c.setReferencePosition(k, Eigen::Vector3d(p));
+          },
+          "k"_a, "p_ref"_a)
       .def(
           "set_reference_placement",
           [](ContactSet& c, int k, nb::handle oMref) { c.setReference(k, toPlacement(oMref)); }, "k"_a,

@@ -105,6 +105,13 @@ void setGuess(Solver& solver, const std::optional<RowMatrix>& q, const std::opti
   if (v) guess.v = unstack(*v, N + 1, robot.nv(), "v");
   if (a) guess.a = unstack(*a, N, robot.nv(), "a");
   if (u) guess.u = unstack(*u, N, robot.nv(), "u");
+  // f and mu are no arguments here: the solver's are kept where a stage's contacts did not change since, and
+  // left out (empty: zeros) where they did (set_contact_status), instead of failing their size check.
+  const Problem& problem = solver.problem();
+  for (Eigen::Index i = 0; i < N; ++i) {
+    if (guess.f[i].size() != problem.contacts().numForces(static_cast<int>(i))) guess.f[i].resize(0);
+    if (guess.mu[i].size() != problem.numEqualities(static_cast<int>(i))) guess.mu[i].resize(0);
+  }
   solver.setInitialGuess(guess);
 }
 
