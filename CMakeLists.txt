@@ -62,6 +62,9 @@ add_library(kido STATIC
   src/riccati/constrained_riccati.cpp
   src/riccati/constrained_riccati_step.cpp
   src/solver/dense_newton.cpp
+  src/solver/warm_start.cpp
+  src/mpc/configuration_schedule.cpp
+  src/mpc/mpc.cpp
   src/build_info.cpp)
 add_library(kido::kido ALIAS kido)
 target_include_directories(kido PUBLIC

@@ -1,6 +1,8 @@
 #pragma once
 // Everything a C++ user of kido needs, in one include.
 #include "kido/build_info.hpp"
+#include "kido/mpc/configuration_schedule.hpp"
+#include "kido/mpc/mpc.hpp"
 #include "kido/ocp/constraint.hpp"
 #include "kido/ocp/contact.hpp"
 #include "kido/ocp/contact_constraints.hpp"

@@ -14,7 +14,8 @@ nanobind_add_module(_kido NB_STATIC
   pinocchio_interop.cpp
   bind_ocp.cpp
   bind_contact_problem.cpp
-  bind_solver.cpp)
+  bind_solver.cpp
+  bind_mpc.cpp)
 target_link_libraries(_kido PRIVATE kido::kido Boost::python)
 # The wheel places pinocchio's and boost's libraries in site-packages/cmeel.prefix/lib.
 set_target_properties(_kido PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")

@@ -1,49 +1,25 @@
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/shared_ptr.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
 #include <sstream>
 
-#include "kido/solver/solver.hpp"
+#include "solver_result.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
 
 namespace kido::python {
 
-namespace {
-
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
 RowMatrix stack(const std::vector<Vector>& rows) {
   RowMatrix M(rows.size(), rows.empty() ? 0 : rows.front().size());
   for (std::size_t i = 0; i < rows.size(); ++i) M.row(i) = rows[i].transpose();
   return M;
 }
-
-std::vector<Vector> unstack(const RowMatrix& M, Eigen::Index rows, Eigen::Index cols, const char* name) {
-  if (M.rows() != rows || M.cols() != cols) {
-    std::ostringstream msg;
-    msg << "initial guess: " << name << " must have shape (" << rows << ", " << cols << "), got (" << M.rows()
-        << ", " << M.cols() << ")";
-    throw std::invalid_argument(msg.str());
-  }
-  std::vector<Vector> out(rows);
-  for (Eigen::Index i = 0; i < rows; ++i) out[i] = M.row(i).transpose();
-  return out;
-}
-
-/// What solve() hands to Python: the C++ result plus copies of the trajectories and feedback gains.
-struct PyResult {
-  SolverResult result;
-  RowMatrix q, v, a, u, beta, lambda, gamma;
-  Matrix K_a, K_u;
-  std::vector<Vector> s, nu;
-  std::vector<Vector> f, mu;
-};
 
 PyResult makeResult(const Solver& solver, SolverResult r) {
   const Solution& s = solver.solution();
@@ -61,6 +37,20 @@ PyResult makeResult(const Solver& solver, SolverResult r) {
                   s.nu,
                   s.f,
                   s.mu};
+}
+
+namespace {
+
+std::vector<Vector> unstack(const RowMatrix& M, Eigen::Index rows, Eigen::Index cols, const char* name) {
+  if (M.rows() != rows || M.cols() != cols) {
+    std::ostringstream msg;
+    msg << "initial guess: " << name << " must have shape (" << rows << ", " << cols << "), got (" << M.rows()
+        << ", " << M.cols() << ")";
+    throw std::invalid_argument(msg.str());
+  }
+  std::vector<Vector> out(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) out[i] = M.row(i).transpose();
+  return out;
 }
 
 nb::dict historyDict(const SolverResult& r) {
@@ -255,7 +245,17 @@ void bindSolver(nb::module_& m) {
           "The solver's options (changes apply to the next solve(); they are checked then).")
       .def(
           "kkt_error", [](Solver& s) { return s.evaluate(); },
-          "KKT error of (2)–(4), (8)–(11) at the current iterate.");
+          "KKT error of (2)–(4), (8)–(11) at the current iterate.")
+      .def(
+          "residuals",
+          [](Solver& s) {
+            s.evaluate();
+            return std::make_pair(s.primalResidual(), s.dualResidual());
+          },
+          "(primal, dual) residuals (l2 norms of (2)–(5) and of (8)–(11)) at the current iterate.")
+      .def("shift_in_time", &Solver::shiftInTime, "elapsed"_a,
+           "Warm start of a horizon that begins `elapsed` seconds later: every stage takes the iterate at\n"
+           "its time + elapsed (interpolated between stages, held at the last one). kido.MPC does this.");
 }
 
 }  // namespace kido::python

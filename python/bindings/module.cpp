@@ -11,6 +11,7 @@ void bindRobot(nb::module_& m);
 void bindContacts(nb::module_& m);
 void bindOcp(nb::module_& m);
 void bindSolver(nb::module_& m);
+void bindMpc(nb::module_& m);
 }  // namespace kido::python
 
 NB_MODULE(_kido, m) {
@@ -19,6 +20,7 @@ NB_MODULE(_kido, m) {
   kido::python::bindContacts(m);
   kido::python::bindOcp(m);
   kido::python::bindSolver(m);
+  kido::python::bindMpc(m);
   m.def(
       "simd_instruction_set", &kido::simdInstructionSet,
       "The vector instruction set the C++ core was compiled for ('avx2-fma' or 'default'); set at build time "

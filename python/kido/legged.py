@@ -61,12 +61,14 @@ def posture_problem(
     sole=None,
     limits=True,
     q_stand=None,
+    joint_weight=1.0,
 ):
     """The posture problem: start at rest in q_stand, contacts held where they are there, the base driven to
     the target pose (configuration cost on the manifold, base and joints weighted apart), velocities, torques
     and contact forces regularised, friction cones (μ = friction) and, with limits, the joints' position,
-    velocity and torque limits. contacts: (frames, 'point' | 'surface') as feet() returns; sole: the CoP
-    rectangle's half lengths of surface contacts."""
+    velocity (from stage 1 on) and torque limits. contacts: (frames, 'point' | 'surface') as feet() returns; sole: the CoP
+    rectangle's half lengths of surface contacts. joint_weight: the joints' configuration weight (the base's
+    is 100); smaller values let the base reach its target faster and closer (the joints then follow)."""
     import kido
 
     frames, contact_type = contacts
@@ -77,9 +79,10 @@ def posture_problem(
     for frame in frames:
         problem.add_contact(frame, contact_type, q=q_stand)
     q_ref = base_target(q_stand, base_offset, base_rpy)
-    w_q = np.ones(nv)
+    w_q = np.full(nv, float(joint_weight))
     w_q[:6] = 100.0
-    problem.add_running_cost(kido.ConfigurationCost(robot, w_q, q_ref))
+    for i in range(N):  # one cost per stage: an MPC schedule moves each stage's target on its own
+        problem.add_running_cost(kido.ConfigurationCost(robot, w_q, q_ref), i)
     problem.add_terminal_cost(kido.ConfigurationCost(robot, 10 * w_q, q_ref))
     problem.add_running_cost(kido.VelocityCost(robot, 0.1))
     problem.add_terminal_cost(kido.VelocityCost(robot, 10.0))
@@ -98,8 +101,12 @@ def posture_problem(
             if contact_type == "surface" and sole is not None:
                 problem.set_center_of_pressure_limits(frame, *sole)
     if limits:
-        problem.add_running_constraint(kido.PositionLimits(robot))
-        problem.add_running_constraint(kido.VelocityLimits(robot))
+        # (3) fixes q_0, v_0 to the (measured) initial state: their limits apply from stage 1 on, so that a
+        # state just past a limit (a simulator overshoots) leaves the problem feasible.
+        position, velocity = kido.PositionLimits(robot), kido.VelocityLimits(robot)
+        for i in range(1, N):
+            problem.add_running_constraint(position, i)
+            problem.add_running_constraint(velocity, i)
         problem.add_running_constraint(kido.TorqueLimits(robot))
     return problem
 

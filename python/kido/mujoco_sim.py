@@ -298,3 +298,52 @@ class MujocoSim:
         """n MuJoCo steps with the pinocchio torques tau_pin held constant."""
         self.data.ctrl[:] = self.map.tau_pin_to_mj_ctrl(tau_pin)
         mujoco.mj_step(self.model, self.data, nstep=n)
+
+
+def static_standing_torques(model: pin.Model, q, feet):
+    """(joint torques, contact forces) holding a floating-base robot still on point feet at q:
+    g(q) = S^T tau + sum_i J_i^T f_i with the minimum-norm forces f (world axes, one row per foot) that
+    balance the base part of g."""
+    data = model.createData()
+    gravity = pin.computeGeneralizedGravity(model, data, q)
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    frames = [model.getFrameId(f) for f in feet]
+    jacobian = np.vstack([pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:3] for f in frames])
+    forces = np.linalg.lstsq(jacobian[:, :6].T, gravity[:6], rcond=None)[0]
+    return gravity[6:] - jacobian[:, 6:].T @ forces, forces.reshape(-1, 3)
+
+
+def touching_ground(model: pin.Model, q, feet, foot_radius: float = 0.02):
+    """q with the base moved vertically so that the lowest foot sphere (radius foot_radius, centred on its
+    frame) just touches z = 0."""
+    q = np.array(q, dtype=float)
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    q[2] += foot_radius - min(data.oMf[model.getFrameId(f)].translation[2] for f in feet)
+    return q
+
+
+def soft_contact_depth(sim: "MujocoSim", q, tau) -> float:
+    """How far the base must be lowered from q for MuJoCo's soft contacts to carry the robot at rest under
+    the joint torques tau (zero vertical base acceleration): bisection on [0, 2 cm]."""
+    low, high = 0.0, 0.02
+    for _ in range(40):
+        depth = (low + high) / 2
+        lowered = np.array(q, dtype=float)
+        lowered[2] -= depth
+        sim.set_state(lowered)
+        sim.data.ctrl[:] = sim.map.tau_pin_to_mj_ctrl(tau)
+        mujoco.mj_forward(sim.model, sim.data)
+        low, high = (depth, high) if sim.data.qacc[2] < 0 else (low, depth)
+    return depth
+
+
+def rest_on_ground(sim: "MujocoSim", q, feet, foot_radius: float = 0.02):
+    """The configuration a legged robot rests in on the simulator's ground near q: the feet touching z = 0,
+    then sunk into the soft contacts as deep as its weight presses them. Start a closed loop here (and build
+    its contact references from it): the MPC's model and the simulator then agree on the feet."""
+    model = sim.map.pin_model
+    q = touching_ground(model, q, feet, foot_radius)
+    q[2] -= soft_contact_depth(sim, q, static_standing_torques(model, q, feet)[0])
+    return q

@@ -20,7 +20,9 @@ ConfigurationCost::ConfigurationCost(const Robot& robot, const Vector& weight, c
 }
 
 void ConfigurationCost::setReference(const Vector& reference) {
-  checkVector(reference, nq_, name_ + " reference (a configuration, size nq)");
+  // An MPC schedule sets references every period: build the message (heap) only for a bad reference.
+  if (reference.size() != nq_ || !reference.allFinite())
+    checkVector(reference, nq_, name_ + " reference (a configuration, size nq)");
   reference_ = reference;
 }
 

@@ -892,16 +892,9 @@ Matrix Solver::accelerationFeedbackGain() const {
 
 Matrix Solver::torqueFeedbackGain() const {
   const int n = problem_->robot().nv();
-  const StageKKTData& s0 = *stages_[0];
-  if (contact_path_) {  // (19): Δu_0 = ID_x Δx_0 + ID_w Δw_0, w = (Δa, Δf)
-    const Matrix& dID = s0.contact->dID;
-    Matrix Ku = dID.leftCols(2 * n);
-    Ku.noalias() += dID.rightCols(dID.cols() - 2 * n) * contact_riccati_->feedbackGainW();
-    return Ku;
-  }
-  Matrix Ku = s0.dID.leftCols(2 * n);
-  Ku.noalias() += s0.dID.rightCols(n) * accelerationFeedbackGain();
-  return Ku;
+  Matrix K(n, 2 * n);
+  torqueFeedbackGain(K);
+  return K;
 }
 
 }  // namespace kido

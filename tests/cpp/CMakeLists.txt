@@ -53,6 +53,7 @@ kido_add_test(test_constrained_riccati)
 kido_add_test(test_contact_solver)
 kido_add_test(test_floating_base)
 kido_add_test(test_contact_kinematics)
+kido_add_test(test_mpc)
 
 # The C++ example: the paper's Fig. 2 reaching problem; exits 0 on convergence.
 add_executable(arm_reaching ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/cpp/arm_reaching.cpp)

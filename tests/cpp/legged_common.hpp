@@ -3,10 +3,9 @@
 // legs (free-flyer, two 6D soles), from example-robot-data's URDFs and SRDFs.
 
 #include <memory>
+#include <pinocchio/algorithm/center-of-mass.hpp>
 #include <string>
 #include <vector>
-
-#include <pinocchio/algorithm/center-of-mass.hpp>
 
 #include "kido/ocp/contact.hpp"
 #include "kido/ocp/legged_costs.hpp"
@@ -34,7 +33,8 @@ inline std::shared_ptr<const kido::Robot> anymalStanding() {
 /// Talos' legs (12 joints) under a free-flyer: every joint but the legs' locked at "half_sitting".
 inline std::shared_ptr<const kido::Robot> talosLegs() {
   static const auto robot = [] {
-    kido::Robot full = kido::Robot::fromUrdfFile(erdPath("talos_data/robots/talos_reduced.urdf"), {}, Vector(), true);
+    kido::Robot full =
+        kido::Robot::fromUrdfFile(erdPath("talos_data/robots/talos_reduced.urdf"), {}, Vector(), true);
     full.loadReferenceConfigurations(erdPath("talos_data/srdf/talos.srdf"));
     std::vector<std::string> locked;
     for (const std::string& name : full.jointNames())
@@ -46,7 +46,9 @@ inline std::shared_ptr<const kido::Robot> talosLegs() {
   return robot;
 }
 
-inline double pinocchioTotalMass(const kido::Robot& robot) { return pinocchio::computeTotalMass(robot.model()); }
+inline double pinocchioTotalMass(const kido::Robot& robot) {
+  return pinocchio::computeTotalMass(robot.model());
+}
 
 /// The standing / half-sitting configuration of a legged test robot.
 inline Vector standing(const kido::Robot& robot) {
@@ -64,6 +66,9 @@ struct LeggedSpec {
   bool limits = true;
   bool force_cost = true;
   int inactive_contact = -1;  ///< this contact is inactive at stages 1 .. N/2 (-1: none)
+  /// As an MPC needs it: one ConfigurationCost per stage (a schedule moves each) and the position and
+  /// velocity limits from stage 1 on ((3) fixes the measured q_0, v_0).
+  bool mpc = false;
 };
 
 /// A posture problem: contacts held where they are at q_stand, the base shifted by `shift`, configuration,
@@ -83,7 +88,11 @@ inline std::shared_ptr<kido::Problem> makeLeggedProblem(std::shared_ptr<const ki
   q_ref.head<3>() += shift;
   Vector wq = Vector::Constant(n, 1.0);
   wq.head<6>() << 100, 100, 100, 100, 100, 100;
-  problem->addRunningCost(std::make_shared<ConfigurationCost>(*robot, wq, q_ref));
+  if (spec.mpc)
+    for (int i = 0; i < spec.N; ++i)
+      problem->addRunningCost(std::make_shared<ConfigurationCost>(*robot, wq, q_ref), i);
+  else
+    problem->addRunningCost(std::make_shared<ConfigurationCost>(*robot, wq, q_ref));
   problem->addTerminalCost(std::make_shared<ConfigurationCost>(*robot, wq, q_ref));
   problem->addRunningCost(std::make_shared<VelocityCost>(*robot, Vector::Constant(n, 0.1)));
   problem->addTerminalCost(std::make_shared<VelocityCost>(*robot, Vector::Constant(n, 1.0)));
@@ -101,11 +110,16 @@ inline std::shared_ptr<kido::Problem> makeLeggedProblem(std::shared_ptr<const ki
       problem->addRunningCost(
           std::make_shared<ContactForceCost>(*problem, foot, Vector::Constant(dim, 1e-4), f_ref));
     if (spec.friction) problem->setFrictionCoefficient(foot, 0.5);
-    if (spec.friction && type == kido::ContactType::Surface6D) problem->setCenterOfPressureLimits(foot, 0.1, 0.05);
+    if (spec.friction && type == kido::ContactType::Surface6D)
+      problem->setCenterOfPressureLimits(foot, 0.1, 0.05);
   }
   if (spec.limits) {
-    problem->addRunningConstraint(std::make_shared<PositionLimits>(*robot));
-    problem->addRunningConstraint(std::make_shared<VelocityLimits>(*robot));
+    const auto position = std::make_shared<PositionLimits>(*robot);
+    const auto velocity = std::make_shared<VelocityLimits>(*robot);
+    for (int i = spec.mpc ? 1 : 0; i < spec.N; ++i) {
+      problem->addRunningConstraint(position, i);
+      problem->addRunningConstraint(velocity, i);
+    }
     problem->addRunningConstraint(std::make_shared<TorqueLimits>(*robot));
   }
   return problem;

@@ -30,6 +30,7 @@
 #include <new>
 
 #include "constrained_lq_testing.hpp"
+#include "kido/mpc/mpc.hpp"
 #include "kido/ocp/constraint.hpp"
 #include "legged_common.hpp"
 #include "legged_test_robots.hpp"
@@ -383,6 +384,69 @@ TEST(Allocation, MpcLoop) {
     });
     EXPECT_TRUE(ok);
     EXPECT_EQ(linearise.count, 0) << linearise;
+  }
+}
+
+// kido::MPC after init(): update() (warm start by each option, schedule, setInitialState, Newton step,
+// feedback gain) and control() allocate nothing, on ANYmal (contact path, friction cones, limits, a posture
+// schedule, 1 and 2 threads) and on the Panda (fixed base, torque limits); the plant is outside the windows.
+TEST(Allocation, MpcUpdateAndControlAllocateNothing) {
+  using kido::WarmStart;
+  const std::pair<int, WarmStart> cases[] = {
+      {1, WarmStart::None}, {2, WarmStart::None}, {1, WarmStart::WholeStages}, {1, WarmStart::Interpolate}};
+  for (const auto& [threads, warm_start] : cases) {
+    SCOPED_TRACE("threads " + std::to_string(threads) + ", warm start " +
+                 std::to_string(static_cast<int>(warm_start)));
+    kido_test::LeggedSpec spec;
+    spec.N = 20;
+    spec.T = 1.0;
+    spec.mpc = true;
+    const auto problem =
+        kido_test::makeLeggedProblem(kido_test::anymalStanding(), kido_test::anymalFootNames(),
+                                     kido::ContactType::Point3D, spec, Vector::Zero(3));
+    kido::MPCOptions options;
+    options.threads = threads;
+    options.warm_start = warm_start;
+    kido::MPC mpc(problem, options);
+    const Vector q_stand = problem->initialConfiguration();
+    kido::ConfigurationSchedule schedule;
+    schedule.add(problem->robot(), 0.0, q_stand);
+    Vector q_forward = q_stand;
+    q_forward[0] += 0.03;
+    schedule.add(problem->robot(), 0.01, q_forward);
+    mpc.setConfigurationSchedule(schedule);
+    ASSERT_TRUE(mpc.init(0.0, q_stand, Vector::Zero(problem->robot().nv())).converged());
+    Vector q = q_stand, v = Vector::Zero(problem->robot().nv()), u(problem->robot().nv());
+    bool ok = true;
+    for (int period = 1; period <= 25; ++period) {  // whole-stage shifts from period 20 on
+      const double t = 0.0025 * period;
+      // The "plant": move along the prediction with a small error (outside the window).
+      const kido::Solution& s = mpc.solver().solution();
+      q = integrate(problem->robot(), s.q[0],
+                    0.0025 * s.v[0] + Vector::Constant(problem->robot().nv(), 1e-4));
+      v = s.v[0] + 0.0025 * s.a[0];
+      const Allocations a = countAllocations([&] {
+        ok = ok && mpc.update(t, q, v).ok;
+        mpc.control(t + 0.001, q, v, u);
+      });
+      EXPECT_EQ(a.count, 0) << a;
+    }
+    EXPECT_TRUE(ok);
+  }
+  Rng rng(11);
+  const auto arm = fullProblem(rng, 20);
+  arm->addRunningConstraint(std::make_shared<kido::TorqueLimits>(arm->robot()));
+  kido::MPC mpc(arm);
+  mpc.init(0.0, arm->initialConfiguration(), arm->initialVelocity());
+  Vector u(arm->robot().nv());
+  for (int period = 1; period <= 5; ++period) {
+    const kido::Solution& s = mpc.solver().solution();
+    const Vector q = s.q[1], v = s.v[1];
+    const Allocations a = countAllocations([&] {
+      mpc.update(0.01 * period, q, v);
+      mpc.control(0.01 * period, q, v, u);
+    });
+    EXPECT_EQ(a.count, 0) << a;
   }
 }
 

@@ -121,7 +121,9 @@ def held_arm(robot, torque_fraction):
     box = kido.PositionLimits(robot, lower=q0 - 0.03, upper=q0 + 0.03)
     problem.add_running_constraint(kido.TorqueLimits(robot, lower=-tau, upper=tau))
     problem.add_running_constraint(box)
-    problem.add_running_constraint(kido.VelocityLimits(robot, lower=np.full(7, -0.05), upper=np.full(7, 0.05)))
+    problem.add_running_constraint(
+        kido.VelocityLimits(robot, lower=np.full(7, -0.05), upper=np.full(7, 0.05))
+    )
     problem.add_terminal_constraint(box)
     return problem
 
@@ -133,7 +135,9 @@ def test_an_arm_that_cannot_hold_itself_is_reported_infeasible(robot):
     torque the same problem converges."""
     result = kido.Solver(held_arm(robot, 0.3)).solve()
     assert result.status == "infeasible", (result.status, result.reason)
-    assert "locally infeasible" in result.reason and "stays violated on stages" in result.reason, result.reason
+    assert "locally infeasible" in result.reason and "stays violated on stages" in result.reason, (
+        result.reason
+    )
     assert result.restorations >= 1 and result.history["restoration"].max() == 1.0
     assert result.max_violation > 1e-3 and np.isfinite(result.cost)
     for i in range(20):

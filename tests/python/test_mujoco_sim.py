@@ -256,45 +256,6 @@ def test_unbounded_revolute_and_prismatic_joints(tmp_path):
     assert np.array_equal(sim.model.actuator_ctrlrange, [[-5.0, 5.0], [-7.0, 7.0]])
 
 
-def static_standing_torques(model, q, feet):
-    """Joint torques holding the robot still on point feet: g(q) = S^T tau + sum_i J_i^T f_i, with the
-    minimum-norm contact forces f balancing the base part."""
-    data = model.createData()
-    gravity = pin.computeGeneralizedGravity(model, data, q)
-    pin.computeJointJacobians(model, data, q)
-    pin.updateFramePlacements(model, data)
-    jacobian = np.vstack(
-        [pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL_WORLD_ALIGNED)[:3] for f in feet]
-    )
-    forces = np.linalg.lstsq(jacobian[:, :6].T, gravity[:6], rcond=None)[0]
-    assert np.abs(jacobian[:, :6].T @ forces - gravity[:6]).max() < 1e-9
-    return gravity[6:] - jacobian[:, 6:].T @ forces, forces.reshape(-1, 3)
-
-
-def standing_on_spheres(model):
-    """ANYmal's "standing" configuration lifted so that its foot spheres (radius 0.02) touch z = 0."""
-    q = model.referenceConfigurations["standing"].copy()
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, q)
-    q[2] += 0.02 - min(data.oMf[model.getFrameId(f)].translation[2] for f in FEET)
-    return q
-
-
-def soft_contact_depth(sim, q, tau):
-    """How far the base must be lowered from q for MuJoCo's soft contacts to carry the robot at rest (zero
-    vertical base acceleration under the torques tau): bisection of the depth."""
-    low, high = 0.0, 0.02
-    for _ in range(40):
-        depth = (low + high) / 2
-        lowered = q.copy()
-        lowered[2] -= depth
-        sim.set_state(lowered)
-        sim.data.ctrl[:] = sim.map.tau_pin_to_mj_ctrl(tau)
-        mujoco.mj_forward(sim.model, sim.data)
-        low, high = (depth, high) if sim.data.qacc[2] < 0 else (low, depth)
-    return depth
-
-
 def hold_static_torques(sim, q, tau, seconds=0.5):
     """Simulates with tau held constant from q at rest: (base displacement, tilt, largest horizontal foot
     slip), printed."""
@@ -320,10 +281,10 @@ def test_anymal_stands_still_under_static_torques(anymal):
     Measured: the base moves 0.04 mm and tilts 0.09 deg (a rocking mode growing ~1.5x per 50 ms: constant
     torques are unstable on their own), the feet slip 0.02 mm."""
     model = anymal.map.pin_model
-    q = standing_on_spheres(model)
-    tau, forces = static_standing_torques(model, q, FEET)
+    q = ms.touching_ground(model, model.referenceConfigurations["standing"], FEET)
+    tau, forces = ms.static_standing_torques(model, q, FEET)
     assert np.isclose(forces[:, 2].sum(), pin.computeTotalMass(model) * 9.81)
-    depth = soft_contact_depth(anymal, q, tau)
+    depth = ms.soft_contact_depth(anymal, q, tau)
     print(f"\nsoft-contact depth at rest: {depth * 1e3:.3f} mm")
     assert 1e-3 < depth < 1e-2  # MuJoCo's default solref/solimp: a few millimetres
     q[2] -= depth
@@ -339,8 +300,8 @@ DROPPED += "constant torques: the base moves ~50 mm in 0.5 s"
 def test_anymal_stands_still_when_dropped_from_touching(anymal):
     """The same started with the spheres exactly touching the ground (no contact force yet)."""
     model = anymal.map.pin_model
-    q = standing_on_spheres(model)
-    shift, _, slip = hold_static_torques(anymal, q, static_standing_torques(model, q, FEET)[0])
+    q = ms.touching_ground(model, model.referenceConfigurations["standing"], FEET)
+    shift, _, slip = hold_static_torques(anymal, q, ms.static_standing_torques(model, q, FEET)[0])
     assert shift < 3e-3
 
 

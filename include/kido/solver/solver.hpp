@@ -31,12 +31,12 @@ const char* toString(BarrierUpdate update);
 struct SolverOptions {
   int max_iterations = 300;     ///< Gauss-Newton converges linearly: a few of the paper's trials need ~200
   double kkt_tolerance = 1e-8;  ///< stop when the l2 norm of the KKT residual is at most this
-  int threads = 1;          ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
-  bool verbose = false;     ///< print an iteration table to stdout
-  bool line_search = true;  ///< backtracking on an l1 merit function; false: full Newton steps
-  double armijo = 1e-4;     ///< sufficient-decrease constant of the line search
-  double backtracking = 0.5;  ///< step reduction factor
-  double min_step = 1e-8;     ///< the line search fails below this step size
+  int threads = 1;              ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
+  bool verbose = false;         ///< print an iteration table to stdout
+  bool line_search = true;      ///< backtracking on an l1 merit function; false: full Newton steps
+  double armijo = 1e-4;         ///< sufficient-decrease constant of the line search
+  double backtracking = 0.5;    ///< step reduction factor
+  double min_step = 1e-8;       ///< the line search fails below this step size
   /// false: the paper's Gauss-Newton Hessian (second derivatives of ID dropped). true: add β^T ∇²ID Δτ
   /// (pinocchio's second-order RNEA derivatives, ~6x the cost of the first-order ones) for fast local
   /// convergence where Gauss-Newton converges slowly; an iteration whose Riccati recursion then meets an
@@ -52,9 +52,9 @@ struct SolverOptions {
   // --- interior point (problems with inequality constraints) ------------------------------------
   double barrier_init = 0.1;  ///< ε at the start of solve() (and the fixed ε of BarrierUpdate::Fixed)
   BarrierUpdate barrier_update = BarrierUpdate::Monotone;
-  double barrier_kkt_factor = 10;  ///< κ_ε: ε decreases once the barrier problem's KKT error <= κ_ε ε
-  double barrier_decrease = 0.2;  ///< κ_μ of ε ← max(ε_min, min(κ_μ ε, ε^θ)), ε_min = kkt_tolerance / 10
-  double barrier_superlinear = 1.5;     ///< θ
+  double barrier_kkt_factor = 10;    ///< κ_ε: ε decreases once the barrier problem's KKT error <= κ_ε ε
+  double barrier_decrease = 0.2;     ///< κ_μ of ε ← max(ε_min, min(κ_μ ε, ε^θ)), ε_min = kkt_tolerance / 10
+  double barrier_superlinear = 1.5;  ///< θ
   double fraction_to_boundary = 0.995;  ///< τ: s and ν keep at least (1 - τ) of their value per step
 
   // --- contact path (floating base, contacts) --------------------------------------------------
@@ -159,6 +159,18 @@ class Solver {
   Matrix accelerationFeedbackGain() const;
   /// Torque feedback Δu_0 = K_u Δx_0 with K_u = [ID_q, ID_v] + M K (from (19)), n x 2n.
   Matrix torqueFeedbackGain() const;
+  /// The same into K, which must be n x 2n already (allocation-free: the MPC's path).
+  void torqueFeedbackGain(Matrix& K) const;
+
+  // --- receding horizon (src/solver/warm_start.cpp; used by MPC) ---------------------------------
+  /// Warm start of a horizon that begins `elapsed` seconds later: stage i takes the current iterate at the
+  /// time t_i + elapsed, interpolated linearly between the stages around it (configurations on the
+  /// manifold, multipliers, slacks and duals alike) and held at the last stage beyond the horizon. A stage
+  /// whose contact sizes differ from its source stages keeps its own values. Allocation-free.
+  void shiftInTime(double elapsed);
+  /// After computeDirection(): y ← y ⊕ α Δy with the largest step the fraction to the boundary allows, no
+  /// line search and no new evaluation (one Newton step per MPC period). Returns α.
+  double takeStep();
 
  private:
   void rebuildIfProblemChanged();

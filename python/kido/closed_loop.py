@@ -1,0 +1,249 @@
+"""Closed-loop MPC in MuJoCo: a kido.MPC controls a kido.mujoco_sim.MujocoSim, reading the simulator's state
+(never its own prediction) at every control period and applying the Riccati feedback policy at every
+simulator step.
+
+    sim = MujocoSim(robot.model, build_mujoco_model(urdf, floating_base=True, foot_frames=feet))
+    log = kido.closed_loop.run(mpc, sim, duration=8.0, control_period=0.0025)
+    log.summary()                         # base drift, foot slip, torque use, MPC time per update
+    kido.closed_loop.plot(log, "out/run") # pictures: base pose, torques, contact forces, MPC timing
+
+Needs the compiled core (kido.MPC) and mujoco.
+"""
+
+import dataclasses
+import sys
+import time as _time
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+
+@dataclasses.dataclass
+class Push:
+    """A force (world axes, N) on a body's origin during [start, start + duration)."""
+
+    force: tuple
+    start: float
+    duration: float
+    body: str = ""  # MuJoCo body name; "" = the root (floating base)
+
+
+@dataclasses.dataclass
+class Log:
+    """One row per control period (t, q, v, tau, target, update time and KKT error, contact forces)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray  # the torque applied at the period's first simulator step (nv)
+    tau_limit: np.ndarray  # nv, inf where a joint has no limit
+    target: np.ndarray  # the configuration target at t (nan without a schedule)
+    update_ms: np.ndarray  # MPC.update's own wall time (C++)
+    kkt_error: np.ndarray
+    update_ok: np.ndarray
+    contact_force: np.ndarray  # (periods, feet, 3) world-axes force on each foot sphere (empty: no feet)
+    foot_position: np.ndarray  # (periods, feet, 3) each foot sphere's centre
+    feet: list
+    init_result: object
+    push: object = None
+    frames: list = dataclasses.field(default_factory=list)  # rendered RGB images (render_every > 0)
+    frame_rate: float = 0.0
+
+    def summary(self) -> dict:
+        """The figures a closed-loop test asserts: base height and tilt, foot slip, torque use, timing."""
+        out = dict(duration=float(self.t[-1] - self.t[0]) if len(self.t) else 0.0, periods=len(self.t))
+        if self.q.shape[1] >= 7 and len(self.t):
+            out["base_height_min"] = float(self.q[:, 2].min())
+            out["base_height_max"] = float(self.q[:, 2].max())
+            out["base_tilt_max_deg"] = float(np.degrees(max(_tilt(q[3:7]) for q in self.q)))
+        if len(self.feet):
+            loaded = self.contact_force[:, :, 2] > 1.0  # a foot that carries load is in contact
+            slip = np.linalg.norm(self.foot_position[:, :, :2] - self.foot_position[0, :, :2], axis=2)
+            out["foot_slip_max_m"] = float(np.where(loaded, slip, 0.0).max())
+            out["foot_lift_max_m"] = float((self.foot_position[:, :, 2] - self.foot_position[0, :, 2]).max())
+            out["feet_in_contact_min"] = int(loaded.sum(axis=1).min())
+        finite = np.isfinite(self.tau_limit) & (self.tau_limit > 0)
+        use = np.abs(self.tau[:, finite]) / self.tau_limit[finite] if finite.any() else np.zeros((1, 1))
+        out["torque_use_max"] = float(use.max())  # 1.0: a limit reached
+        out["update_ms_median"] = float(np.median(self.update_ms))
+        out["update_ms_p99"] = float(np.percentile(self.update_ms, 99))
+        out["update_ms_max"] = float(self.update_ms.max())
+        out["kkt_error_median"] = float(np.median(self.kkt_error))
+        out["updates_failed"] = int((~self.update_ok).sum())
+        out["init_converged"] = bool(self.init_result.converged)
+        return out
+
+
+def _tilt(quat_xyzw) -> float:
+    """Angle between the base's z axis and the world's (rad)."""
+    R = pin.Quaternion(quat_xyzw[3], *quat_xyzw[:3]).normalized().toRotationMatrix()
+    return float(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
+
+
+class _Progress:
+    """A one-line progress bar on stderr for runs that take more than a few seconds."""
+
+    def __init__(self, total: float, enabled: bool):
+        self.total, self.enabled, self.start, self.shown = total, enabled, _time.perf_counter(), -1
+
+    def __call__(self, done: float):
+        if not self.enabled:
+            return
+        percent = int(100 * done / self.total) if self.total > 0 else 100
+        if percent == self.shown:
+            return
+        self.shown = percent
+        elapsed = _time.perf_counter() - self.start
+        eta = elapsed * (self.total - done) / done if done > 0 else 0.0
+        bar = "#" * (percent // 4) + "." * (25 - percent // 4)
+        sys.stderr.write(
+            f"\r  [{bar}] {percent:3d}%  {done:5.2f}/{self.total:.2f} s simulated, ETA {eta:4.0f} s"
+        )
+        if percent >= 100:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _foot_geoms(sim, feet):
+    ids = []
+    for name in feet:
+        gid = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_GEOM, f"{name}_sphere")
+        if gid < 0:
+            raise ValueError(
+                f"the MuJoCo model has no foot sphere '{name}_sphere' (build_mujoco_model(foot_frames=...))"
+            )
+        ids.append(gid)
+    return ids
+
+
+def _contact_forces(sim, foot_geoms) -> np.ndarray:
+    """World-axes force of the ground on each foot sphere (sum over its contacts)."""
+    forces = np.zeros((len(foot_geoms), 3))
+    wrench = np.zeros(6)
+    index = {g: k for k, g in enumerate(foot_geoms)}
+    for c in range(sim.data.ncon):
+        contact = sim.data.contact[c]
+        for geom, sign in ((contact.geom1, -1.0), (contact.geom2, 1.0)):
+            if geom in index:
+                mujoco.mj_contactForce(sim.model, sim.data, c, wrench)
+                frame = contact.frame.reshape(3, 3)  # rows: normal, tangents (world axes)
+                # the force acts on geom2 along +normal (the frame points from geom1 to geom2)
+                forces[index[geom]] += sign * (frame.T @ wrench[:3])
+    return forces
+
+
+def run(
+    mpc,
+    sim,
+    duration: float,
+    *,
+    control_period: float = 0.0025,
+    q0=None,
+    v0=None,
+    feet=(),
+    target=None,
+    push: Push = None,
+    before_update=None,
+    render_every: int = 0,
+    render_size=(480, 360),
+    progress=None,
+) -> Log:
+    """Runs the MPC in closed loop for `duration` seconds of simulated time.
+
+    The simulator starts at (q0, v0) (default: the MPC problem's initial state), mpc.init() converges there
+    at t = 0; then every control_period the MPC reads the simulator's state and updates, and every
+    simulator step applies mpc.control(t, q, v) (the Riccati feedback around the prediction, clipped to
+    the actuators' ranges by MuJoCo). control_period must be a whole number of simulator steps.
+    feet: foot frame names (their spheres' contact forces and positions are logged). target: a function
+    t -> q for the log (e.g. the schedule given to the MPC). push: a Push on the base. before_update:
+    called as before_update(t) before each update (moving references). render_every: keep an offscreen
+    picture every that many periods (needs an OpenGL backend; see kido.mujoco_render). progress: a
+    progress bar on stderr (default: when duration > 2 s).
+    """
+    steps = control_period / sim.model.opt.timestep
+    substeps = int(round(steps))
+    if substeps < 1 or abs(steps - substeps) > 1e-9:
+        raise ValueError(
+            f"control_period {control_period} s must be a multiple of the simulator step {sim.model.opt.timestep} s"
+        )
+    problem = mpc.problem if hasattr(mpc, "problem") else None
+    q = np.array(q0 if q0 is not None else problem.q0, dtype=float)
+    v = np.array(v0 if v0 is not None else problem.v0, dtype=float)
+    sim.set_state(q, v)
+    q, v = sim.state()
+    if before_update is not None:
+        before_update(0.0)
+    init_result = mpc.init(0.0, q, v)
+    if not init_result.converged:
+        raise RuntimeError(f"MPC.init did not converge: {init_result.status} ({init_result.reason})")
+    foot_geoms = _foot_geoms(sim, feet)
+    periods = int(round(duration / control_period))
+    nq, nv = len(q), len(v)
+    rows = dict(
+        t=np.zeros(periods),
+        q=np.zeros((periods, nq)),
+        v=np.zeros((periods, nv)),
+        tau=np.zeros((periods, nv)),
+        target=np.full((periods, nq), np.nan),
+        update_ms=np.zeros(periods),
+        kkt_error=np.zeros(periods),
+        update_ok=np.ones(periods, dtype=bool),
+        contact_force=np.zeros((periods, len(feet), 3)),
+        foot_position=np.zeros((periods, len(feet), 3)),
+    )
+    push_body = 0
+    if push is not None:
+        push_body = 1 if not push.body else mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, push.body)
+        if push_body < 0:
+            raise ValueError(f"push: no MuJoCo body '{push.body}'")
+    frames = []
+    bar = _Progress(duration, progress if progress is not None else duration > 2.0)
+    dt_sim = sim.model.opt.timestep
+    for k in range(periods):
+        t = k * control_period
+        q, v = sim.state()
+        if before_update is not None:
+            before_update(t)
+        stats = mpc.update(t, q, v)
+        rows["t"][k], rows["q"][k], rows["v"][k] = t, q, v
+        rows["update_ms"][k], rows["kkt_error"][k], rows["update_ok"][k] = (
+            stats.time_ms,
+            stats.kkt_error,
+            stats.ok,
+        )
+        if target is not None:
+            rows["target"][k] = target(t)
+        for j in range(substeps):
+            ts = t + j * dt_sim
+            if j > 0:
+                q, v = sim.state()
+            tau = mpc.control(ts, q, v)
+            if j == 0:
+                rows["tau"][k] = tau
+            if push is not None:
+                active = push.start <= ts < push.start + push.duration
+                sim.data.xfrc_applied[push_body, :3] = push.force if active else 0.0
+            sim.step(tau)
+        rows["contact_force"][k] = _contact_forces(sim, foot_geoms)
+        rows["foot_position"][k] = sim.data.geom_xpos[foot_geoms] if foot_geoms else np.zeros((0, 3))
+        if render_every and k % render_every == 0:
+            from . import mujoco_render
+
+            frames.append(mujoco_render.render_image(sim.model, sim.data, *render_size))
+        bar((k + 1) * control_period)
+    tau_limit = np.full(nv, np.inf)
+    model = problem.robot.model if problem is not None else None
+    if model is not None:
+        tau_limit = np.where(model.effortLimit > 0, model.effortLimit, np.inf)
+        if tau_limit.size == nv and problem.robot.has_floating_base:
+            tau_limit[:6] = np.inf
+    return Log(
+        **rows,
+        tau_limit=tau_limit,
+        feet=list(feet),
+        init_result=init_result,
+        push=push,
+        frames=frames,
+        frame_rate=1.0 / (render_every * control_period) if render_every else 0.0,
+    )
