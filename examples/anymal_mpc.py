@@ -15,11 +15,7 @@ import json
 import os
 import sys
 
-import numpy as np
-
-import kido
-from kido import closed_loop, legged, mpc_plots
-from kido import mujoco_sim as ms
+from kido import closed_loop, mpc_plots
 
 TARGETS = [  # (time from which it holds, base offset [m], base roll/pitch/yaw [rad])
     (0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
@@ -31,39 +27,15 @@ TARGETS = [  # (time from which it holds, base offset [m], base roll/pitch/yaw [
     (6.0, (0.0, 0.0, 0.0), (0.0, 0.12, 0.0)),
     (7.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
 ]
-FOOT_RADIUS = (
-    0.005  # ANYmal's FOOT frames are its ground contact points: small spheres make them so in MuJoCo
+# What a successful run keeps within (asserted here and by tests/python/test_mpc.py).
+BOUNDS = dict(
+    base_height_drop_max=0.08, base_tilt_max_deg=12.0, foot_slip_max_m=0.005, foot_clearance_max_m=0.001
 )
-# What a successful run keeps within (asserted here and by tests/python/test_mpc_closed_loop.py).
-BOUNDS = dict(base_height_drop_max=0.08, base_tilt_max_deg=12.0, foot_slip_max_m=0.005, foot_lift_max_m=0.005)
 
 
-def build(threads: int, targets=TARGETS, sim_dt: float = 5e-4):
-    """(MPC, MujocoSim, q_rest, feet, schedule): the posture MPC of ANYmal and its simulator."""
-    robot = kido.robots.load("anymal")
-    frames, contact_type = legged.feet("anymal")
-    mj_model = ms.build_mujoco_model(
-        kido.robots.urdf_path("anymal"),
-        floating_base=True,
-        foot_frames=frames,
-        foot_radius=FOOT_RADIUS,
-        timestep=sim_dt,
-    )
-    sim = ms.MujocoSim(robot.model, mj_model)
-    # Start (and hold the contacts) where the robot rests in the simulator's soft contacts.
-    q_rest = ms.rest_on_ground(sim, legged.standing_configuration(robot), frames, foot_radius=FOOT_RADIUS)
-    problem = legged.posture_problem(robot, (frames, contact_type), q_stand=q_rest, joint_weight=0.1)
-    options = kido.MPCOptions()
-    options.threads = threads
-    mpc = kido.MPC(problem, options)
-    schedule = [(t, legged.base_target(q_rest, offset, rpy)) for t, offset, rpy in targets]
-    mpc.set_configuration_schedule(schedule)
-    return mpc, sim, q_rest, frames, schedule
-
-
-def target_of(schedule):
-    times = np.array([t for t, _ in schedule])
-    return lambda t: schedule[max(0, int(np.searchsorted(times, t, side="right")) - 1)][1]
+def build(threads: int, targets=TARGETS):
+    """(MPC, MujocoSim, q_rest, feet, schedule) of ANYmal: kido.closed_loop.legged_posture_mpc."""
+    return closed_loop.legged_posture_mpc("anymal", targets, threads=threads)
 
 
 def check(summary: dict, q_rest) -> list:
@@ -71,9 +43,11 @@ def check(summary: dict, q_rest) -> list:
     failures = []
     if q_rest[2] - summary["base_height_min"] > BOUNDS["base_height_drop_max"]:
         failures.append(f"base dropped to {summary['base_height_min']:.3f} m")
-    for key in ("base_tilt_max_deg", "foot_slip_max_m", "foot_lift_max_m"):
+    for key in ("base_tilt_max_deg", "foot_slip_max_m", "foot_clearance_max_m"):
         if summary[key] > BOUNDS[key]:
             failures.append(f"{key} = {summary[key]:.4g} > {BOUNDS[key]}")
+    if summary["position_limit_excess_max"] > 0 or summary["velocity_use_max"] > 1.0:
+        failures.append("a joint left its position or velocity limits")
     if summary["torque_use_max"] > 1.0 + 1e-9:
         failures.append(f"a torque exceeded its limit ({summary['torque_use_max']:.3f} of it)")
     if summary["feet_in_contact_min"] < 4:
@@ -89,14 +63,22 @@ def run_case(name, duration, push, args, out):
     render_every = 0 if args.no_video else int(round(1 / (15 * 0.0025)))  # ~15 frames per second
     try:
         log = closed_loop.run(
-            mpc, sim, duration, feet=feet, target=target_of(schedule), push=push, render_every=render_every
+            mpc,
+            sim,
+            duration,
+            feet=feet,
+            target=closed_loop.piecewise_constant(schedule),
+            push=push,
+            render_every=render_every,
         )
     except RuntimeError as error:  # no OpenGL backend: run again without pictures
         if render_every == 0 or "OpenGL" not in str(error):
             raise
         print(f"  (no video: {error})")
         mpc, sim, q_rest, feet, schedule = build(args.threads, targets)
-        log = closed_loop.run(mpc, sim, duration, feet=feet, target=target_of(schedule), push=push)
+        log = closed_loop.run(
+            mpc, sim, duration, feet=feet, target=closed_loop.piecewise_constant(schedule), push=push
+        )
     summary = log.summary()
     plots = mpc_plots.plot_closed_loop(log, os.path.join(out, f"{name}.png"), title=f"ANYmal MPC, {name}")
     files = [plots]

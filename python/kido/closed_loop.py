@@ -38,12 +38,15 @@ class Log:
     v: np.ndarray
     tau: np.ndarray  # the torque applied at the period's first simulator step (nv)
     tau_limit: np.ndarray  # nv, inf where a joint has no limit
+    position_limits: tuple  # (lower, upper), nq each (pinocchio's; ±inf where none)
+    velocity_limit: np.ndarray  # nv (inf where none)
     target: np.ndarray  # the configuration target at t (nan without a schedule)
     update_ms: np.ndarray  # MPC.update's own wall time (C++)
     kkt_error: np.ndarray
     update_ok: np.ndarray
     contact_force: np.ndarray  # (periods, feet, 3) world-axes force on each foot sphere (empty: no feet)
     foot_position: np.ndarray  # (periods, feet, 3) each foot sphere's centre
+    foot_radius: np.ndarray  # (feet,) the spheres' radii
     feet: list
     init_result: object
     push: object = None
@@ -61,11 +64,18 @@ class Log:
             loaded = self.contact_force[:, :, 2] > 1.0  # a foot that carries load is in contact
             slip = np.linalg.norm(self.foot_position[:, :, :2] - self.foot_position[0, :, :2], axis=2)
             out["foot_slip_max_m"] = float(np.where(loaded, slip, 0.0).max())
-            out["foot_lift_max_m"] = float((self.foot_position[:, :, 2] - self.foot_position[0, :, 2]).max())
+            # clearance: the sphere's lowest point above the ground z = 0 (< 0: pressed into the soft contact)
+            out["foot_clearance_max_m"] = float((self.foot_position[:, :, 2] - self.foot_radius).max())
             out["feet_in_contact_min"] = int(loaded.sum(axis=1).min())
         finite = np.isfinite(self.tau_limit) & (self.tau_limit > 0)
         use = np.abs(self.tau[:, finite]) / self.tau_limit[finite] if finite.any() else np.zeros((1, 1))
         out["torque_use_max"] = float(use.max())  # 1.0: a limit reached
+        lower, upper = self.position_limits
+        joints = slice(7, None) if self.q.shape[1] >= 7 and len(self.feet) else slice(None)  # not the base
+        past = np.maximum(lower[joints] - self.q[:, joints], self.q[:, joints] - upper[joints])
+        out["position_limit_excess_max"] = float(max(0.0, past.max()))  # [rad or m] beyond a joint's range
+        limited = np.isfinite(self.velocity_limit) & (self.velocity_limit > 0)
+        out["velocity_use_max"] = float((np.abs(self.v[:, limited]) / self.velocity_limit[limited]).max())
         out["update_ms_median"] = float(np.median(self.update_ms))
         out["update_ms_p99"] = float(np.percentile(self.update_ms, 99))
         out["update_ms_max"] = float(self.update_ms.max())
@@ -159,7 +169,7 @@ def run(
     t -> q for the log (e.g. the schedule given to the MPC). push: a Push on the base. before_update:
     called as before_update(t) before each update (moving references). render_every: keep an offscreen
     picture every that many periods (needs an OpenGL backend; see kido.mujoco_render). progress: a
-    progress bar on stderr (default: when duration > 2 s).
+    progress bar on stderr (default: when duration > 2 s and stderr is a terminal).
     """
     steps = control_period / sim.model.opt.timestep
     substeps = int(round(steps))
@@ -167,7 +177,7 @@ def run(
         raise ValueError(
             f"control_period {control_period} s must be a multiple of the simulator step {sim.model.opt.timestep} s"
         )
-    problem = mpc.problem if hasattr(mpc, "problem") else None
+    problem = mpc.problem
     q = np.array(q0 if q0 is not None else problem.q0, dtype=float)
     v = np.array(v0 if v0 is not None else problem.v0, dtype=float)
     sim.set_state(q, v)
@@ -198,7 +208,7 @@ def run(
         if push_body < 0:
             raise ValueError(f"push: no MuJoCo body '{push.body}'")
     frames = []
-    bar = _Progress(duration, progress if progress is not None else duration > 2.0)
+    bar = _Progress(duration, progress if progress is not None else duration > 2.0 and sys.stderr.isatty())
     dt_sim = sim.model.opt.timestep
     for k in range(periods):
         t = k * control_period
@@ -232,18 +242,85 @@ def run(
 
             frames.append(mujoco_render.render_image(sim.model, sim.data, *render_size))
         bar((k + 1) * control_period)
-    tau_limit = np.full(nv, np.inf)
-    model = problem.robot.model if problem is not None else None
-    if model is not None:
-        tau_limit = np.where(model.effortLimit > 0, model.effortLimit, np.inf)
-        if tau_limit.size == nv and problem.robot.has_floating_base:
-            tau_limit[:6] = np.inf
+    robot = problem.robot
+    tau_limit = np.where(robot.upper_effort_limit > 0, robot.upper_effort_limit, np.inf)
+    v_limit = np.where(robot.upper_velocity_limit > 0, robot.upper_velocity_limit, np.inf)
+    if robot.has_floating_base:
+        tau_limit[:6] = v_limit[:6] = np.inf
     return Log(
         **rows,
         tau_limit=tau_limit,
+        position_limits=(robot.lower_position_limit, robot.upper_position_limit),
+        velocity_limit=v_limit,
         feet=list(feet),
+        foot_radius=sim.model.geom_size[foot_geoms, 0] if foot_geoms else np.zeros(0),
         init_result=init_result,
         push=push,
         frames=frames,
         frame_rate=1.0 / (render_every * control_period) if render_every else 0.0,
     )
+
+
+def piecewise_constant(schedule):
+    """t -> q of a schedule [(time, q), ...] as MPC.set_configuration_schedule reads it (each target from its
+    time on; the first before it)."""
+    times = np.array([t for t, _ in schedule], dtype=float)
+    return lambda t: schedule[max(0, int(np.searchsorted(times, t, side="right")) - 1)][1]
+
+
+def legged_posture_mpc(
+    name: str = "anymal",
+    targets=((0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),),
+    *,
+    threads: int = 1,
+    sim_dt: float = 5e-4,
+    foot_radius: float = 0.005,
+    base_weight: float = 1000.0,
+    joint_weight: float = 0.1,
+    options=None,
+    **problem_options,
+):
+    """The paper's Fig. 3 set-up for a legged robot of example-robot-data with point feet (kido.legged.feet):
+    its posture MPC (kido.legged.posture_problem, T = 1 s, N = 20 unless given) and a MuJoCo simulator of it
+    (foot spheres of foot_radius on a ground plane, torque motors with the URDF limits, step sim_dt).
+
+    targets: [(time, base offset (x, y, z) [m], base roll/pitch/yaw [rad]), ...] relative to where the
+    robot rests on the simulator's ground; the MPC follows them as a configuration schedule. Returns
+    (mpc, sim, q_rest, feet, schedule) with schedule [(time, q)] (piecewise_constant(schedule) for logs).
+    The feet's frames are their ground contact points (as example-robot-data's standing poses put them):
+    small spheres keep MuJoCo's contact point there (a 2 cm sphere moves it 2 cm below the frame, where the
+    horizontal forces act with a lever the model does not have)."""
+    import kido
+
+    from . import legged
+    from . import mujoco_sim as ms
+
+    frames, contact_type = legged.feet(name)
+    if contact_type != "point":
+        raise ValueError(f"'{name}' has {contact_type} feet: the MuJoCo set-up here models point feet only")
+    robot = kido.robots.load(name)
+    mj_model = ms.build_mujoco_model(
+        kido.robots.urdf_path(name),
+        floating_base=True,
+        foot_frames=frames,
+        foot_radius=foot_radius,
+        timestep=sim_dt,
+    )
+    sim = ms.MujocoSim(robot.model, mj_model)
+    # Start, and hold the contacts, where the robot rests in the simulator's soft contacts.
+    q_rest = ms.rest_on_ground(sim, legged.standing_configuration(robot), frames, foot_radius=foot_radius)
+    problem = legged.posture_problem(
+        robot,
+        (frames, contact_type),
+        q_stand=q_rest,
+        base_weight=base_weight,
+        joint_weight=joint_weight,
+        **problem_options,
+    )
+    if options is None:
+        options = kido.MPCOptions()
+        options.threads = threads
+    mpc = kido.MPC(problem, options)
+    schedule = [(float(t), legged.base_target(q_rest, offset, rpy)) for t, offset, rpy in targets]
+    mpc.set_configuration_schedule(schedule)
+    return mpc, sim, q_rest, list(frames), schedule

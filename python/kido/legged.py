@@ -62,13 +62,14 @@ def posture_problem(
     limits=True,
     q_stand=None,
     joint_weight=1.0,
+    base_weight=100.0,
 ):
     """The posture problem: start at rest in q_stand, contacts held where they are there, the base driven to
     the target pose (configuration cost on the manifold, base and joints weighted apart), velocities, torques
     and contact forces regularised, friction cones (μ = friction) and, with limits, the joints' position,
     velocity (from stage 1 on) and torque limits. contacts: (frames, 'point' | 'surface') as feet() returns; sole: the CoP
-    rectangle's half lengths of surface contacts. joint_weight: the joints' configuration weight (the base's
-    is 100); smaller values let the base reach its target faster and closer (the joints then follow)."""
+    rectangle's half lengths of surface contacts. joint_weight, base_weight: the configuration weights of the joints
+    and of the base; a smaller ratio let the base reach its target faster and closer (the joints then follow)."""
     import kido
 
     frames, contact_type = contacts
@@ -80,7 +81,7 @@ def posture_problem(
         problem.add_contact(frame, contact_type, q=q_stand)
     q_ref = base_target(q_stand, base_offset, base_rpy)
     w_q = np.full(nv, float(joint_weight))
-    w_q[:6] = 100.0
+    w_q[:6] = base_weight
     for i in range(N):  # one cost per stage: an MPC schedule moves each stage's target on its own
         problem.add_running_cost(kido.ConfigurationCost(robot, w_q, q_ref), i)
     problem.add_terminal_cost(kido.ConfigurationCost(robot, 10 * w_q, q_ref))
