@@ -167,7 +167,8 @@ def run(
     the actuators' ranges by MuJoCo). control_period must be a whole number of simulator steps.
     feet: foot frame names (their spheres' contact forces and positions are logged). target: a function
     t -> q for the log (e.g. the schedule given to the MPC). push: a Push on the base. before_update:
-    called as before_update(t) before each update (moving references). render_every: keep an offscreen
+    called as before_update(t, q, v) with the measured state before init and each update (moving
+    references, or another controller shadowing the MPC on the same states). render_every: keep an offscreen
     picture every that many periods (needs an OpenGL backend; see kido.mujoco_render). progress: a
     progress bar on stderr (default: when duration > 2 s and stderr is a terminal).
     """
@@ -183,7 +184,7 @@ def run(
     sim.set_state(q, v)
     q, v = sim.state()
     if before_update is not None:
-        before_update(0.0)
+        before_update(0.0, q, v)
     init_result = mpc.init(0.0, q, v)
     if not init_result.converged:
         raise RuntimeError(f"MPC.init did not converge: {init_result.status} ({init_result.reason})")
@@ -214,7 +215,7 @@ def run(
         t = k * control_period
         q, v = sim.state()
         if before_update is not None:
-            before_update(t)
+            before_update(t, q, v)
         stats = mpc.update(t, q, v)
         rows["t"][k], rows["q"][k], rows["v"][k] = t, q, v
         rows["update_ms"][k], rows["kkt_error"][k], rows["update_ok"][k] = (
