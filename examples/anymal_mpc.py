@@ -61,24 +61,17 @@ def run_case(name, duration, push, args, out):
     targets = TARGETS if push is None else TARGETS[:1]  # the push: standing still
     mpc, sim, q_rest, feet, schedule = build(args.threads, targets)
     render_every = 0 if args.no_video else int(round(1 / (15 * 0.0025)))  # ~15 frames per second
-    try:
-        log = closed_loop.run(
-            mpc,
-            sim,
-            duration,
-            feet=feet,
-            target=closed_loop.piecewise_constant(schedule),
-            push=push,
-            render_every=render_every,
-        )
-    except RuntimeError as error:  # no OpenGL backend: run again without pictures
-        if render_every == 0 or "OpenGL" not in str(error):
-            raise
-        print(f"  (no video: {error})")
-        mpc, sim, q_rest, feet, schedule = build(args.threads, targets)
-        log = closed_loop.run(
-            mpc, sim, duration, feet=feet, target=closed_loop.piecewise_constant(schedule), push=push
-        )
+    log = closed_loop.run(
+        mpc,
+        sim,
+        duration,
+        feet=feet,
+        target=closed_loop.piecewise_constant(schedule),
+        push=push,
+        render_every=render_every,
+    )
+    if log.render_error:
+        print(f"  (no video: {log.render_error})")
     summary = log.summary()
     plots = mpc_plots.plot_closed_loop(log, os.path.join(out, f"{name}.png"), title=f"ANYmal MPC, {name}")
     files = [plots]

@@ -52,6 +52,7 @@ class Log:
     push: object = None
     frames: list = dataclasses.field(default_factory=list)  # rendered RGB images (render_every > 0)
     frame_rate: float = 0.0
+    render_error: str = ""  # why there are no frames although render_every > 0 (no OpenGL backend)
 
     def summary(self) -> dict:
         """The figures a closed-loop test asserts: base height and tilt, foot slip, torque use, timing."""
@@ -169,7 +170,8 @@ def run(
     t -> q for the log (e.g. the schedule given to the MPC). push: a Push on the base. before_update:
     called as before_update(t, q, v) with the measured state before init and each update (moving
     references, or another controller shadowing the MPC on the same states). render_every: keep an offscreen
-    picture every that many periods (needs an OpenGL backend; see kido.mujoco_render). progress: a
+    picture every that many periods (needs an OpenGL backend, see kido.mujoco_render; without one the run
+    goes on without pictures and log.render_error says how to get one). progress: a
     progress bar on stderr (default: when duration > 2 s and stderr is a terminal).
     """
     steps = control_period / sim.model.opt.timestep
@@ -208,7 +210,7 @@ def run(
         push_body = 1 if not push.body else mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, push.body)
         if push_body < 0:
             raise ValueError(f"push: no MuJoCo body '{push.body}'")
-    frames = []
+    frames, render_error = [], ""
     bar = _Progress(duration, progress if progress is not None else duration > 2.0 and sys.stderr.isatty())
     dt_sim = sim.model.opt.timestep
     for k in range(periods):
@@ -241,7 +243,10 @@ def run(
         if render_every and k % render_every == 0:
             from . import mujoco_render
 
-            frames.append(mujoco_render.render_image(sim.model, sim.data, *render_size))
+            try:
+                frames.append(mujoco_render.render_image(sim.model, sim.data, *render_size))
+            except RuntimeError as error:  # no OpenGL backend: the run goes on without pictures
+                render_error, render_every = str(error), 0
         bar((k + 1) * control_period)
     robot = problem.robot
     tau_limit = np.where(robot.upper_effort_limit > 0, robot.upper_effort_limit, np.inf)
@@ -259,6 +264,7 @@ def run(
         push=push,
         frames=frames,
         frame_rate=1.0 / (render_every * control_period) if render_every else 0.0,
+        render_error=render_error,
     )
 
 

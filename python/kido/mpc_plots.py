@@ -50,6 +50,9 @@ def plot_closed_loop(log, path: str, title: str = "kido MPC", control_period: fl
         for k, foot in enumerate(log.feet):
             ax[1, 0].plot(t, log.contact_force[:, k, 2], label=foot)
         ax[1, 0].set(ylabel="contact normal force [N] (simulator)")
+    else:
+        ax[1, 0].semilogy(t, log.kkt_error, lw=0.6)
+        ax[1, 0].set(ylabel="KKT error at the update's linearisation")
     ax[1, 1].plot(t, log.update_ms, lw=0.6)
     ax[1, 1].axhline(1e3 * control_period, color="r", ls="--", lw=1, label="control period")
     ax[1, 1].set(ylabel="MPC update [ms]", ylim=(0, max(3.0, 1.1 * np.percentile(log.update_ms, 99.5))))

@@ -24,12 +24,13 @@ def gl_context(width: int, height: int):
             return context
         except Exception as error:  # missing libraries raise ImportError, OSError, AttributeError...
             errors.append(f"{backend}: {type(error).__name__}: {error}")
-    tried = "; ".join(errors)
-    raise RuntimeError(
-        f"no OpenGL backend for offscreen rendering ({tried}). Install EGL with software Mesa "
-        "(Debian/Ubuntu: apt-get install libegl1 libgl1-mesa-dri) and set MUJOCO_GL=egl, or OSMesa "
-        "(apt-get install libosmesa6) and set MUJOCO_GL=osmesa, before Python starts."
-    )
+    raise RuntimeError(f"no OpenGL backend for offscreen rendering ({'; '.join(errors)}). {_INSTALL}")
+
+
+_INSTALL = (
+    "Install EGL with software Mesa (Debian/Ubuntu: apt-get install libegl1 libgl1-mesa-dri) and set "
+    "MUJOCO_GL=egl, or OSMesa (apt-get install libosmesa6) and set MUJOCO_GL=osmesa, before Python starts."
+)
 
 
 def render_image(model, data, width: int = 640, height: int = 480, camera=None) -> np.ndarray:
@@ -51,7 +52,10 @@ def render_image(model, data, width: int = 640, height: int = 480, camera=None) 
     image = np.empty((height, width, 3), dtype=np.uint8)
     context, gpu = gl_context(width, height), None
     try:
-        gpu = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        try:
+            gpu = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        except mujoco.FatalError as error:  # a backend that loads but has no context (GLFW without a display)
+            raise RuntimeError(f"offscreen rendering failed ({error}). {_INSTALL}") from error
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, gpu)
         mujoco.mjr_render(rect, scene, gpu)
         mujoco.mjr_readPixels(image, None, rect, gpu)

@@ -151,3 +151,39 @@ def test_anymal_recovers_from_a_push_in_mujoco():
 def test_surface_feet_are_refused_with_a_clear_error():
     with pytest.raises(ValueError, match="point feet"):
         closed_loop.legged_posture_mpc("talos_legs")
+
+
+RENDER_SCRIPT = """
+import kido, sys
+from kido import closed_loop, mpc_plots
+mpc, sim, q_rest, feet, schedule = closed_loop.legged_posture_mpc("anymal")
+log = closed_loop.run(mpc, sim, 0.05, feet=feet, render_every=5, render_size=(160, 120))
+print("frames", len(log.frames), "error", log.render_error)
+if log.frames:
+    print("wrote", mpc_plots.save_animation(log.frames, sys.argv[1], log.frame_rate))
+"""
+
+
+@pytest.mark.parametrize("backend", ["", "glfw"])
+def test_a_run_with_video_completes_with_or_without_an_opengl_backend(tmp_path, backend):
+    """With the default backend search (EGL, then OSMesa) the frames become an animation; with one that
+    cannot work here (GLFW needs a display) the run completes without frames and says how to get one."""
+    import os
+    import subprocess
+    import sys
+
+    env = (
+        dict(os.environ, MUJOCO_GL=backend)
+        if backend
+        else {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
+    )
+    env.pop("DISPLAY", None)
+    proc = subprocess.run(
+        [sys.executable, "-c", RENDER_SCRIPT, str(tmp_path / "clip")], capture_output=True, text=True, env=env
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    if "frames 0" in proc.stdout:
+        assert "apt-get install" in proc.stdout  # the error names the packages to install
+    else:
+        written = proc.stdout.split("wrote ")[1].strip()
+        assert os.path.getsize(written) > 1000
