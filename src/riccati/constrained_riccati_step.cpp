@@ -48,7 +48,8 @@ bool choleskyInPlace(M& A, double min_ratio) {
 // (x_k final, then x_{k+1..} -= L_{k+1.., k} x_k) down contiguous columns, m³/6 multiply-adds. Every solve
 // with L is then a product in Eigen's GEMM kernel: with Eigen's triangular solves (trsm, mostly scalar at
 // these sizes) the Schur route took 1.3x the instructions (callgrind, n = 18, nf = 12, c = 18), and with
-// Eigen's outer products these loops take 1.4x.
+// Eigen's outer products these loops take 1.4x. (Eigen's triangular products, trmm, would save ~5% of an
+// ANYmal MPC update but allocate their blocking workspace on the heap: Allocation.ConstrainedRiccati* fails.)
 template <typename M, typename Out>
 void lowerTriangularInverse(const M& L, Out& Linv) {
   const Eigen::Index size = L.rows(), ldl = L.outerStride(), ldx = Linv.outerStride();

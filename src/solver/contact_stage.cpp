@@ -141,7 +141,10 @@ void evaluateContactStage(const Problem& problem, int i, const Solution& s, Robo
     // Torque costs and bounds give a diagonal L_uu: ID_zᵀ L_uu ID_z (21) as a symmetric rank-n update of
     // the upper triangle, all the Riccati step reads (half the flops of the general product).
     c.Huu_dID.noalias() = Huu.diagonal().cwiseSqrt().asDiagonal() * c.dID;
-    Q.selfadjointView<Eigen::Upper>().rankUpdate(c.Huu_dID.transpose());
+    // Rows of zero weight add nothing: on a floating base those of the passive joints, whose torques (5)
+    // fixes to zero (a third of ANYmal's rows).
+    const int skip = c.num_passive > 0 && Huu.diagonal().head(c.num_passive).isZero(0.0) ? c.num_passive : 0;
+    Q.selfadjointView<Eigen::Upper>().rankUpdate(c.Huu_dID.bottomRows(n - skip).transpose());
   } else {
     c.Huu_dID.noalias() = Huu * c.dID;
     Q.noalias() += c.dID.transpose() * c.Huu_dID;
