@@ -265,6 +265,12 @@ TEST(CostDerivatives, PandaHandFrameExists) {
   EXPECT_NE(std::find(names.begin(), names.end(), pandaHand()), names.end());
 }
 
+// GCC 12's -Warray-bounds misreads Eigen's AVX copy of 3-vectors (a translation inside an SE3, a 24-byte
+// heap vector) into dynamic vectors: the 4-wide packet loop it flags never runs for size 3.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
 TEST(CostDerivatives, AllCostsMatchFiniteDifferences) {
   const std::vector<std::pair<std::shared_ptr<const Robot>, std::string>> cases = {
       {panda(), pandaHand()}, {continuousChain(), "tip"}};
@@ -315,6 +321,9 @@ TEST(CostDerivatives, AllCostsMatchFiniteDifferences) {
 }
 
 // --- state equation (4) and the LQ dynamics of the Riccati recursion -------------------------------
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 TEST(StateEquation, LinearisationIsTheRiccatiDynamics) {
   for (const auto& [label, robot_ptr] : robots()) {
