@@ -57,6 +57,7 @@ add_library(kido STATIC
   src/solver/stage_inequalities.cpp
   src/solver/solution.cpp
   src/solver/solver.cpp
+  src/solver/restoration.cpp
   src/solver/iteration_log.cpp
   src/riccati/riccati.cpp
   src/riccati/constrained_riccati.cpp
