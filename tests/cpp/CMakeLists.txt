@@ -61,3 +61,10 @@ target_link_libraries(arm_reaching PRIVATE kido::kido)
 target_compile_options(arm_reaching PRIVATE -Wall -Wextra -Wpedantic)
 add_test(NAME example_arm_reaching COMMAND arm_reaching "${KIDO_TEST_URDF}")
 set_tests_properties(example_arm_reaching PROPERTIES TIMEOUT 120)
+
+# The C++ MPC loop example: exits 0 when the arm reaches its scheduled goal within its torque limits.
+add_executable(arm_mpc ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/cpp/arm_mpc.cpp)
+target_link_libraries(arm_mpc PRIVATE kido::kido)
+target_compile_options(arm_mpc PRIVATE -Wall -Wextra -Wpedantic)
+add_test(NAME example_arm_mpc COMMAND arm_mpc "${KIDO_TEST_URDF}")
+set_tests_properties(example_arm_mpc PROPERTIES TIMEOUT 120)
