@@ -7,6 +7,8 @@
 #   bash bench/run.sh --constrained   # the constrained arm (issue 4): bench_constrained.json
 #   bash bench/run.sh --legged        # the sweep on ANYmal's posture problem (issue 10): bench_legged.json, legged_*.png
 #   bash bench/run.sh --quick         # the four quick modes (correctness checks): exit status 1 if one fails
+#   bash bench/run.sh --mpc [--quick] # bench/mpc.py, the MPC of issue 12 (no C++ build; kido importable, e.g.
+#                                     # PYTHONPATH=build/pykido): bench_mpc.json; its other arguments follow
 #   bash bench/run.sh --robots panda --horizons 50 --threads 1    # a subset; --help for every option
 # Environment: KIDO_VENV (default <repo>/.venv), KIDO_CMAKE_PREFIX, KIDO_BENCH_BUILD_DIR (default
 # <repo>/build/bench), KIDO_BENCH_JOBS (default 2), KIDO_BENCH_NO_PLOT=1. The sweep's KUKA iiwa needs
@@ -14,6 +16,10 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${KIDO_VENV:-$ROOT/.venv}"
+if [[ " $* " == *" --mpc "* ]]; then  # Python only: before (and without) the C++ build
+  args=() && for a in "$@"; do [[ "$a" == --mpc ]] || args+=("$a"); done
+  exec "$VENV/bin/python" "$ROOT/bench/mpc.py" "${args[@]}"
+fi
 BUILD="${KIDO_BENCH_BUILD_DIR:-$ROOT/build/bench}"
 CMEEL_PREFIX="$(ls -d "$VENV"/lib/python3*/site-packages/cmeel.prefix 2>/dev/null | head -n 1 || true)"
 [[ -d "$CMEEL_PREFIX/lib/cmake/crocoddyl" ]] ||
