@@ -6,7 +6,7 @@
 #   bash bench/run.sh --robustness    # Fig. 2, 200 trials: bench_robustness.json, robustness_fig2.png
 #   bash bench/run.sh --constrained   # the constrained arm (issue 4): bench_constrained.json
 #   bash bench/run.sh --legged        # the sweep on ANYmal's posture problem (issue 10): bench_legged.json, legged_*.png
-#   bash bench/run.sh --quick         # the four quick modes (correctness checks): exit status 1 if one fails
+#   bash bench/run.sh --quick         # the five quick modes (correctness checks): exit status 1 if one fails
 #   bash bench/run.sh --mpc [--quick] # bench/mpc.py, the MPC of issue 12 (no C++ build; kido importable, e.g.
 #                                     # PYTHONPATH=build/pykido): bench_mpc.json; its other arguments follow
 #   bash bench/run.sh --robots panda --horizons 50 --threads 1    # a subset; --help for every option
@@ -63,5 +63,6 @@ IIWA_DIR="$("$VENV/bin/python" -c 'import pybullet_data; print(pybullet_data.get
 run "$@" || status=$?
 if [[ "$name" == sweep && " $* " == *" --quick "* ]]; then  # and the quick modes of the others
   for other in robustness constrained legged; do run "--$other" --quick || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }; done
+  "$VENV/bin/python" "$ROOT/bench/mpc.py" --quick || { rc=$?; [[ "$status" != 0 ]] || status=$rc; }
 fi
 exit "$status"
