@@ -126,8 +126,14 @@ void MPC::storeFeedback() { solver_->torqueFeedbackGain(gain_); }
 void MPC::control(double t, const ConstVectorRef& q, const ConstVectorRef& v, VectorRef u) {
   const Robot& robot = problem_->robot();
   const int n = robot.nv();
-  if (q.size() != robot.nq() || v.size() != n || u.size() != n)
-    throw std::invalid_argument("kido.MPC.control: q, v and u must have sizes nq, nv and nv");
+  if (q.size() != robot.nq() || v.size() != n || u.size() != n) {
+    std::ostringstream msg;
+    msg << "kido.MPC.control: q, v and u must have sizes nq = " << robot.nq() << ", nv = " << n
+        << " and nv, got " << q.size() << ", " << v.size() << " and " << u.size();
+    throw std::invalid_argument(msg.str());
+  }
+  if (!std::isfinite(t) || !q.allFinite() || !v.allFinite())
+    throw std::invalid_argument("kido.MPC.control: t, q and v must be finite (no NaN or inf entries)");
   if (!initialized_) throw std::invalid_argument("kido.MPC.control: call init() first");
   const Solution& s = solver_->solution();
   // x̂(t): the prediction between stages 0 and 1 (forward Euler makes it linear in time on the manifold).

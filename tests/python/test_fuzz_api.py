@@ -345,7 +345,15 @@ def _vector_entry_points():
     force = kido.ContactForceCost(with_contact, "tip", 1.0, np.zeros(3))
     fin, nonneg = np.isfinite, nonnegative
     f0 = np.zeros(3)
+    mpc = kido.MPC(base_problem())  # its calls interleave with rejected ones: it must stay usable
+    mpc.init(0.0, z, z)
+    clock = iter(range(1, 10**9))
     return [
+        ("MPC.update(q)", NQ, lambda x: mpc.update(1e-3 * next(clock), x, z), fin),
+        ("MPC.update(v)", NV, lambda x: mpc.update(1e-3 * next(clock), z, x), fin),
+        ("MPC.control(q)", NQ, lambda x: mpc.control(mpc.time, x, z), fin),
+        ("MPC.control(v)", NV, lambda x: mpc.control(mpc.time, z, x), fin),
+        ("MPC.init(q)", NQ, lambda x: kido.MPC(base_problem()).init(0.0, x, z), fin),
         ("Problem.set_initial_state(q0)", NQ, lambda x: base_problem().set_initial_state(x, z), fin),
         ("Problem.set_initial_state(v0)", NV, lambda x: base_problem().set_initial_state(z, x), fin),
         ("ConfigurationCost(reference)", NQ, lambda x: kido.ConfigurationCost(ROBOT, 1.0, x), fin),
