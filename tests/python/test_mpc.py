@@ -187,3 +187,18 @@ def test_a_run_with_video_completes_with_or_without_an_opengl_backend(tmp_path, 
     else:
         written = proc.stdout.split("wrote ")[1].strip()
         assert os.path.getsize(written) > 1000
+
+
+@pytest.mark.parametrize("name", ["solo12", "hyq", "anymal_c"])
+def test_other_quadrupeds_stand_and_follow_a_target_in_mujoco(name):
+    """The same set-up for every point-footed robot kido.legged knows, nothing tuned per robot. Measured
+    (1.5 s, a 2 cm step forward at 0.5 s): 17-19 mm forward, tilt < 0.2 deg, slip < 0.5 mm."""
+    targets = [(0.0, (0.0, 0.0, 0.0), (0, 0, 0)), (0.5, (0.02, 0.0, 0.0), (0, 0, 0))]
+    mpc, sim, q_rest, feet, schedule = closed_loop.legged_posture_mpc(name, targets)
+    log = closed_loop.run(mpc, sim, 1.5, feet=feet)
+    summary = log.summary()
+    assert summary["init_converged"] and summary["updates_failed"] == 0
+    assert summary["base_tilt_max_deg"] < 2.0 and summary["foot_slip_max_m"] < 0.002
+    assert summary["feet_in_contact_min"] == 4 and summary["foot_clearance_max_m"] < 0.0
+    assert summary["torque_use_max"] <= 1.0 and summary["position_limit_excess_max"] == 0.0
+    assert log.q[-1, 0] - q_rest[0] > 0.012
