@@ -43,6 +43,7 @@ class Log:
     target: np.ndarray  # the configuration target at t (nan without a schedule)
     update_ms: np.ndarray  # MPC.update's own wall time (C++)
     kkt_error: np.ndarray
+    step_size: np.ndarray  # the update's primal step (< 1: the fraction to the boundary cut it)
     update_ok: np.ndarray
     contact_force: np.ndarray  # (periods, feet, 3) world-axes force on each foot sphere (empty: no feet)
     foot_position: np.ndarray  # (periods, feet, 3) each foot sphere's centre
@@ -82,6 +83,7 @@ class Log:
         out["update_ms_max"] = float(self.update_ms.max())
         out["kkt_error_median"] = float(np.median(self.kkt_error))
         out["updates_failed"] = int((~self.update_ok).sum())
+        out["updates_short_step"] = int((self.step_size < 1.0).sum())
         out["init_converged"] = bool(self.init_result.converged)
         return out
 
@@ -201,6 +203,7 @@ def run(
         target=np.full((periods, nq), np.nan),
         update_ms=np.zeros(periods),
         kkt_error=np.zeros(periods),
+        step_size=np.zeros(periods),
         update_ok=np.ones(periods, dtype=bool),
         contact_force=np.zeros((periods, len(feet), 3)),
         foot_position=np.zeros((periods, len(feet), 3)),
@@ -220,11 +223,8 @@ def run(
             before_update(t, q, v)
         stats = mpc.update(t, q, v)
         rows["t"][k], rows["q"][k], rows["v"][k] = t, q, v
-        rows["update_ms"][k], rows["kkt_error"][k], rows["update_ok"][k] = (
-            stats.time_ms,
-            stats.kkt_error,
-            stats.ok,
-        )
+        rows["update_ms"][k], rows["kkt_error"][k] = stats.time_ms, stats.kkt_error
+        rows["update_ok"][k], rows["step_size"][k] = stats.ok, stats.step_size
         if target is not None:
             rows["target"][k] = target(t)
         for j in range(substeps):
