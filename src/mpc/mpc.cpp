@@ -72,7 +72,8 @@ const MPCUpdateStats& MPC::update(double t, const Vector& q, const Vector& v) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   if (!initialized_) throw std::invalid_argument("kido.MPC.update: call init() first");
-  if (!std::isfinite(t) || t < time_) {
+  if (!std::isfinite(t)) throw std::invalid_argument("kido.MPC.update: t must be finite");
+  if (t < time_) {
     std::ostringstream msg;
     msg << "kido.MPC.update: t = " << t << " s is before the last update's t = " << time_
         << " s (time must not go backwards)";
@@ -88,12 +89,19 @@ const MPCUpdateStats& MPC::update(double t, const Vector& q, const Vector& v) {
   stats_.ok = true;
   for (int k = 0; k < options_.iterations; ++k) {
     stats_.kkt_error = solver_->evaluate();
-    if (!solver_->computeDirection()) {
+    // A non-finite evaluation (a NaN from the model) or direction never reaches the iterate: the previous
+    // solution and feedback stay, so the control stays usable and the next update starts from them.
+    if (!std::isfinite(stats_.kkt_error) || !solver_->computeDirection()) {
       stats_.ok = false;
       break;
     }
+    const double step = solver_->takeStep();
+    if (!(step > 0)) {
+      stats_.ok = false;
+      break;
+    }
+    stats_.step_size = step;
     storeFeedback();  // K_u of this linearisation (the last one's is the policy's)
-    stats_.step_size = solver_->takeStep();
   }
   stats_.kkt_error = solver_->barrierKktError();
   stats_.time_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();

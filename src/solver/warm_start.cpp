@@ -53,6 +53,18 @@ bool sameStructure(const Solution& a, const Solution& b) {
          sameSizes(a.mu, b.mu) && sameSizes(a.p, b.p) && sameSizes(a.beta, b.beta);
 }
 
+bool allFinite(const std::vector<Vector>& xs) {
+  for (const Vector& x : xs)
+    if (!x.allFinite()) return false;
+  return true;
+}
+
+bool allFinite(const Solution& s) {
+  return allFinite(s.q) && allFinite(s.v) && allFinite(s.a) && allFinite(s.u) && allFinite(s.f) &&
+         allFinite(s.lambda) && allFinite(s.gamma) && allFinite(s.beta) && allFinite(s.mu) &&
+         allFinite(s.s) && allFinite(s.nu);
+}
+
 }  // namespace
 
 void Solver::shiftInTime(double elapsed) {
@@ -89,6 +101,7 @@ void Solver::shiftInTime(double elapsed) {
 double Solver::takeStep() {
   const double alpha = max_step_primal_;
   applyStep(problem_->robot(), solution_, direction_, alpha, max_step_dual_, trial_, scratch_, restoration_);
+  if (!allFinite(trial_)) return 0.0;  // the iterate stays as it was (and finite)
   std::swap(solution_, trial_);
   if (!restoration_) safeguardDuals();
   evaluated_ = false;

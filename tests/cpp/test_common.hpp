@@ -223,8 +223,11 @@ inline std::shared_ptr<kido::Problem> makeProblem(std::shared_ptr<const kido::Ro
     kido::RobotData data = r.createData();
     r.framesForwardKinematics(data, randomConfiguration(r, rng));
     const pinocchio::SE3 target = data.pin.oMf[r.frameId(spec.frame)];
-    problem->addRunningCost(std::make_shared<kido::FramePositionCost>(
-        r, spec.frame, randomWeight(rng, 3, 3.0), target.translation()));
+    // Entry by entry: GCC 12's -Warray-bounds misreads Eigen's AVX copy of the SE3's 3-vector into a Vector.
+    const Eigen::Vector3d& p = target.translation();
+    const Vector position = (Vector(3) << p[0], p[1], p[2]).finished();
+    problem->addRunningCost(
+        std::make_shared<kido::FramePositionCost>(r, spec.frame, randomWeight(rng, 3, 3.0), position));
     problem->addTerminalCost(
         std::make_shared<kido::FramePlacementCost>(r, spec.frame, randomWeight(rng, 6, 5.0), target));
     // A cost of q and v together: its Gauss-Newton Hessian has a (q, v) block.

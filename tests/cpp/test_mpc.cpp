@@ -267,6 +267,21 @@ TEST(MPC, BadInputIsAnErrorAndTheMpcStaysUsable) {
   EXPECT_THROW(schedule.add(problem->robot(), 0.2, q0), std::invalid_argument);
   EXPECT_THROW(schedule.add(problem->robot(), 0.7, q_nan), std::invalid_argument);
   EXPECT_THROW(MPCOptions{0}.check(), std::invalid_argument);
+  // A finite state whose dynamics overflow (v = 1e200: the Coriolis terms are inf): the update reports
+  // failure, and the iterate stays finite and where it was.
+  {
+    MPC third(anymalProblem(10, Vector::Constant(3, 0.03)));
+    ASSERT_TRUE(third.init(0.0, q0, v0).converged());
+    const Solution before = third.solver().solution();
+    const Vector v_huge = Vector::Constant(v0.size(), 1e200);
+    EXPECT_FALSE(third.update(0.01, q0, v_huge).ok);
+    EXPECT_EQ(maxDifference(third.solver().solution().q, before.q), 0.0);
+    EXPECT_EQ(maxDifference(third.solver().solution().u, before.u), 0.0);
+    Vector u(v0.size());
+    third.control(0.01, q0, v0, u);
+    EXPECT_TRUE(u.allFinite());
+    EXPECT_TRUE(third.update(0.02, q0, v0).ok);  // and it recovers with a sane state
+  }
   // After all of that, the MPC is where an MPC without the bad calls is.
   ASSERT_TRUE(mpc.update(0.02, q0, v0).ok);
   ASSERT_TRUE(twin.update(0.02, q0, v0).ok);

@@ -169,7 +169,8 @@ class Solver {
   /// whose contact sizes differ from its source stages keeps its own values. Allocation-free.
   void shiftInTime(double elapsed);
   /// After computeDirection(): y ← y ⊕ α Δy with the largest step the fraction to the boundary allows, no
-  /// line search and no new evaluation (one Newton step per MPC period). Returns α.
+  /// line search and no new evaluation (one Newton step per MPC period). Returns α, or 0 (and keeps the
+  /// iterate) if the stepped iterate would not be finite.
   double takeStep();
 
  private:
