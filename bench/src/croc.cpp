@@ -93,8 +93,9 @@ std::pair<Dam, Dam> crocModels(const ProblemSpec& spec, int num_stages, bool inv
   auto dam = [&](const std::shared_ptr<CostModelSum>& costs) -> Dam {
     if (contacts && inverse)
       return std::make_shared<DifferentialActionModelContactInvDynamics>(state, actuation, contacts, costs);
-    if (contacts)
-      return std::make_shared<DifferentialActionModelContactFwdDynamics>(state, actuation, contacts, costs);
+    if (contacts)  // enable_force: else crocoddyl leaves the force costs' derivatives at zero
+      return std::make_shared<DifferentialActionModelContactFwdDynamics>(state, actuation, contacts, costs,
+                                                                         0.0, true);
     if (inverse) return std::make_shared<DifferentialActionModelFreeInvDynamics>(state, actuation, costs);
     return std::make_shared<DifferentialActionModelFreeFwdDynamics>(state, actuation, costs);
   };
