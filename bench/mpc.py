@@ -67,23 +67,28 @@ class CrocTwin:
             crocoddyl.ActivationModelWeightedQuad,
             crocoddyl.DifferentialActionModelContactFwdDynamics,
         )
+        # kido's own weights, read from its problem (stage 0 and the terminal stage), by cost type
+        w = {type(c).__name__: np.asarray(c.weight) for c in problem.running_costs(0)}
+        w_end = {type(c).__name__: np.asarray(c.weight) for c in problem.terminal_costs}
         contacts, shared = crocoddyl.ContactModelMultiple(state, nu), []  # the running nodes' common costs
-        shared.append(("a", quad(np.full(nv, 1e-2)), crocoddyl.ResidualModelJointAcceleration(state, nu), 1))
-        shared.append(("u", quad(np.full(nu, 1e-3)), crocoddyl.ResidualModelControl(state, nu), 1))
+        shared.append(
+            ("a", quad(w["AccelerationCost"]), crocoddyl.ResidualModelJointAcceleration(state, nu), 1)
+        )
+        shared.append(("u", quad(w["TorqueCost"][6:]), crocoddyl.ResidualModelControl(state, nu), 1))
         for frame in feet:
             fid, gains = model.getFrameId(frame), np.array(problem.baumgarte_gains)
             xref, lwa = data.oMf[fid].translation.copy(), pin.LOCAL_WORLD_ALIGNED
             contacts.addContact(frame, crocoddyl.ContactModel3D(state, fid, xref, lwa, nu, gains))
             force = crocoddyl.ResidualModelContactForce(state, fid, f_ref, 3, nu, True)
-            shared.append((frame + "_f", quad(np.full(3, 1e-5)), force, 1))
+            shared.append((frame + "_f", quad(w["ContactForceCost"]), force, 1))
             cone_residual = crocoddyl.ResidualModelContactFrictionCone(state, fid, cone, nu, True)
             shared.append((frame + "_cone", barrier, cone_residual, 10))
-        w_q = np.r_[np.full(6, 1000.0), np.full(nv - 6, 0.1)]  # legged_posture_mpc's base, joint weights
         x_rest, self.references, models = np.r_[q_rest, np.zeros(nv)], [], []
         for i in range(self.N + 1):
             terminal, costs = i == self.N, crocoddyl.CostModelSum(state, nu)
             self.references.append(crocoddyl.ResidualModelState(state, x_rest, nu))
-            w_x = np.r_[10 * w_q, np.full(nv, 10.0)] if terminal else np.r_[w_q, np.full(nv, 0.1)]
+            weights = w_end if terminal else w
+            w_x = np.r_[weights["ConfigurationCost"], weights["VelocityCost"]]
             entries = [("state", quad(w_x), self.references[-1], 1)] + ([] if terminal else shared)
             for name, activation, residual, weight in entries:
                 costs.addCost(name, crocoddyl.CostModelResidual(state, activation, residual), weight)

@@ -3,6 +3,7 @@
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/shared_ptr.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
 
 #include <sstream>
 
@@ -73,13 +74,22 @@ void bindConstraints(nb::module_& m) {
       "C y <= d: C of shape (m, 4 nv) over (q, v, a, u), or (m, 2 nv) over (q, v) (also terminal).")
       .def(nb::init<const Robot&, const Matrix&, const Vector&>(), "robot"_a, "C"_a, "d"_a)
       .def_prop_ro("C", &AffineInequality::C)
-      .def_prop_rw(
-          "d", [](const AffineInequality& c) { return c.d(); }, &AffineInequality::setBound);
+      .def_prop_rw("d", [](const AffineInequality& c) { return c.d(); }, &AffineInequality::setBound);
 }
 
 }  // namespace
 
 void bindContactProblem(nb::module_& m, nb::class_<Problem>& problem);
+
+namespace {
+// The problem holds its costs as const (it never changes them); Python hands back the user's own objects.
+std::vector<std::shared_ptr<CostTerm>> mutableCosts(const std::vector<CostPtr>& costs) {
+  std::vector<std::shared_ptr<CostTerm>> out;
+  out.reserve(costs.size());
+  for (const CostPtr& c : costs) out.push_back(std::const_pointer_cast<CostTerm>(c));
+  return out;
+}
+}  // namespace
 
 void bindOcp(nb::module_& m) {
   bindConstraints(m);
@@ -241,7 +251,25 @@ void bindOcp(nb::module_& m) {
       .def_prop_ro("v0", &Problem::initialVelocity)
       .def("num_running_costs", &Problem::numRunningCosts, "stage"_a,
            "Running costs of a stage (0 <= stage < N).")
-      .def_prop_ro("num_terminal_costs", [](const Problem& p) { return p.terminalCosts().size(); });
+      .def_prop_ro("num_terminal_costs", [](const Problem& p) { return p.terminalCosts().size(); })
+      .def(
+          "running_costs",
+          [](const Problem& p, int stage) {
+            if (stage < 0 || stage >= p.numStages()) {
+              std::ostringstream msg;
+              msg << "Problem.running_costs: stage " << stage
+                  << " is not a running stage (0 <= stage < N = " << p.numStages() << ")";
+              throw std::invalid_argument(msg.str());
+            }
+            return mutableCosts(p.runningCosts(stage));
+          },
+          "stage"_a,
+          "The cost terms of a running stage, in the order they were added (the objects themselves: "
+          "changing\n"
+          "a reference or weight changes the problem).")
+      .def_prop_ro(
+          "terminal_costs", [](const Problem& p) { return mutableCosts(p.terminalCosts()); },
+          "The terminal cost terms (the objects themselves).");
   bindContactProblem(m, problem);
 }
 

@@ -104,3 +104,28 @@ def test_weights_and_references_can_be_changed(robot):
 def test_bad_problem_input_raises_value_error(robot, call, message):
     with pytest.raises(ValueError, match=message):
         call(robot)
+
+
+def test_costs_are_handed_back_as_the_objects_added(robot):
+    """Problem.running_costs(i) / terminal_costs: the user's own cost objects (their types, references and
+    weights), so that e.g. an MPC loop can move each stage's reference; a stage out of range is a ValueError."""
+    import kido
+
+    problem = kido.Problem(robot, 0.5, 5)
+    q_ref = np.full(robot.nq, 0.1)
+    posture = [kido.ConfigurationCost(robot, 1.0, q_ref + 0.01 * i) for i in range(5)]
+    for i, cost in enumerate(posture):
+        problem.add_running_cost(cost, i)
+    torque = kido.TorqueCost(robot, 1e-3)
+    problem.add_running_cost(torque)
+    problem.add_terminal_cost(kido.VelocityCost(robot, 2.0))
+    for i in range(5):
+        costs = problem.running_costs(i)
+        assert [type(c).__name__ for c in costs] == ["ConfigurationCost", "TorqueCost"]
+        assert np.allclose(costs[0].reference, q_ref + 0.01 * i) and np.allclose(costs[1].weight, 1e-3)
+    assert [type(c).__name__ for c in problem.terminal_costs] == ["VelocityCost"]
+    problem.running_costs(3)[0].reference = q_ref + 1.0  # the same object as posture[3]
+    assert np.allclose(posture[3].reference, q_ref + 1.0)
+    for stage in (-1, 5):
+        with pytest.raises(ValueError, match="running stage"):
+            problem.running_costs(stage)
