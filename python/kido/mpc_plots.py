@@ -20,7 +20,7 @@ def plot_closed_loop(log, path: str, title: str = "kido MPC", control_period: fl
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(2, 3, figsize=(16, 8.5))
-    t = log.t
+    t, s = log.t, log.summary()
     floating = log.q.shape[1] >= 7 and len(log.feet) > 0
     if floating:
         start = log.q[0, :3]
@@ -45,7 +45,7 @@ def plot_closed_loop(log, path: str, title: str = "kido MPC", control_period: fl
     ax[0, 2].plot(t, log.tau[:, limited] / log.tau_limit[limited], lw=0.8)
     ax[0, 2].axhline(1.0, color="k", ls=":", lw=1)
     ax[0, 2].axhline(-1.0, color="k", ls=":", lw=1)
-    ax[0, 2].set(ylabel="joint torque / limit", title=f"peak |τ|/limit {log.summary()['torque_use_max']:.2f}")
+    ax[0, 2].set(ylabel="joint torque / limit", title=f"peak |τ|/limit {s['torque_use_max']:.2f}")
     if len(log.feet):
         for k, foot in enumerate(log.feet):
             ax[1, 0].plot(t, log.contact_force[:, k, 2], label=foot)
@@ -56,7 +56,6 @@ def plot_closed_loop(log, path: str, title: str = "kido MPC", control_period: fl
     ax[1, 1].plot(t, log.update_ms, lw=0.6)
     ax[1, 1].axhline(1e3 * control_period, color="r", ls="--", lw=1, label="control period")
     ax[1, 1].set(ylabel="MPC update [ms]", ylim=(0, max(3.0, 1.1 * np.percentile(log.update_ms, 99.5))))
-    s = log.summary()
     ax[1, 2].hist(log.update_ms, bins=60, range=(0, max(3.0, np.percentile(log.update_ms, 99.5))))
     for value, style, name in (
         (s["update_ms_median"], "-", "median"),

@@ -24,9 +24,7 @@ MPC::MPC(std::shared_ptr<Problem> problem, MPCOptions options)
   if (!problem_) throw std::invalid_argument("kido.MPC: problem is null");
   options_.check();
   SolverOptions so;
-  so.threads = options_.threads;
-  so.barrier_init = options_.barrier;
-  so.barrier_update = BarrierUpdate::Fixed;  // update() keeps ε: one Newton step cannot follow a schedule
+  applyInitOptions(so);
   solver_ = std::make_unique<Solver>(problem_, so);
   const int n = problem_->robot().nv();
   gain_ = Matrix::Zero(n, 2 * n);
@@ -35,6 +33,15 @@ MPC::MPC(std::shared_ptr<Problem> problem, MPCOptions options)
   q_predicted_ = problem_->initialConfiguration();
   v_predicted_ = Vector::Zero(n);
   target_ = problem_->initialConfiguration();
+}
+
+void MPC::applyInitOptions(SolverOptions& so) const {
+  so.threads = options_.threads;
+  so.barrier_init = options_.barrier;
+  so.barrier_update = BarrierUpdate::Fixed;  // update() keeps ε: one Newton step cannot follow a schedule
+  so.max_iterations = options_.init_max_iterations;
+  so.kkt_tolerance = options_.init_kkt_tolerance;
+  so.verbose = options_.verbose_init;
 }
 
 void MPC::checkState(const Vector& q, const Vector& v, const char* what) const {
@@ -50,13 +57,7 @@ SolverResult MPC::init(double t, const Vector& q, const Vector& v) {
   if (!std::isfinite(t)) throw std::invalid_argument("kido.MPC.init: t must be finite");
   checkState(q, v, "kido.MPC.init");
   problem_->setInitialState(q, v);
-  SolverOptions& so = solver_->options();
-  so.threads = options_.threads;
-  so.barrier_init = options_.barrier;
-  so.barrier_update = BarrierUpdate::Fixed;
-  so.max_iterations = options_.init_max_iterations;
-  so.kkt_tolerance = options_.init_kkt_tolerance;
-  so.verbose = options_.verbose_init;
+  applyInitOptions(solver_->options());  // the user's other solver options (e.g. exact_hessian) stay
   if (!posture_costs_.empty()) applySchedule(t);
   solver_->initializeFromInitialState();
   SolverResult result = solver_->solve();

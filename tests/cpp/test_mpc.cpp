@@ -24,6 +24,16 @@ std::shared_ptr<kido::Problem> anymalProblem(int N, const Vector& shift) {
                                       kido::ContactType::Point3D, spec, shift);
 }
 
+// An MPC of anymalProblem(N, 3 cm forward), converged at t = 0 from its standing start.
+std::unique_ptr<MPC> convergedAnymalMpc(int N, double tolerance) {
+  MPCOptions options;
+  options.init_kkt_tolerance = tolerance;
+  auto mpc = std::make_unique<MPC>(anymalProblem(N, Vector::Constant(3, 0.03)), options);
+  const kido::Problem& p = mpc->problem();
+  EXPECT_TRUE(mpc->init(0.0, p.initialConfiguration(), p.initialVelocity()).converged());
+  return mpc;
+}
+
 // The Panda reaching a posture with torque limits (fixed base), configuration costs per stage.
 std::shared_ptr<kido::Problem> armProblem(int N) {
   const auto robot = kido_test::panda();
@@ -91,12 +101,9 @@ TEST(MPC, ShiftInTimeInterpolatesBetweenStages) {
 }
 
 TEST(MPC, UpdateAtTheSameTimeAndStateKeepsTheSolution) {
-  const auto problem = anymalProblem(10, Vector::Constant(3, 0.03));
-  MPCOptions options;
-  options.init_kkt_tolerance = 1e-9;
-  MPC mpc(problem, options);
-  const Vector q0 = problem->initialConfiguration(), v0 = problem->initialVelocity();
-  ASSERT_TRUE(mpc.init(0.0, q0, v0).converged());
+  const auto owned = convergedAnymalMpc(10, 1e-9);
+  MPC& mpc = *owned;
+  const Vector q0 = mpc.problem().initialConfiguration(), v0 = mpc.problem().initialVelocity();
   const Solution before = mpc.solver().solution();
   const auto& stats = mpc.update(0.0, q0, v0);
   EXPECT_TRUE(stats.ok);
@@ -185,18 +192,18 @@ TEST(MPC, FeedbackGainIsTheSensitivityOfTheFirstTorque) {
 TEST(MPC, FeedbackGainOnTheContactPath) {
   // Gauss-Newton only on the contact path: K_u drops β^T ∇²ID, so the sensitivity matches to first order in
   // the inverse-dynamics multipliers only; a loose bound still catches a wrong sign or frame of Δx.
-  const auto problem = anymalProblem(10, Vector::Constant(3, 0.03));
   MPCOptions options;
   options.init_kkt_tolerance = 1e-10;
-  MPC mpc(problem, options);
-  const Vector q0 = problem->initialConfiguration(), v0 = problem->initialVelocity();
-  ASSERT_TRUE(mpc.init(0.0, q0, v0).converged());
-  const int n = problem->robot().nv();
+  const auto owned = convergedAnymalMpc(10, options.init_kkt_tolerance);
+  const MPC& mpc = *owned;
+  const kido::Problem& problem = owned->problem();
+  const Vector q0 = problem.initialConfiguration(), v0 = problem.initialVelocity();
+  const int n = problem.robot().nv();
   Rng rng(5);
   const Vector dx = 1e-4 * kido_test::uniform(rng, 2 * n, -1, 1);
   auto solveFrom = [&](double sign) {
     MPC other(anymalProblem(10, Vector::Constant(3, 0.03)), options);
-    const Vector q = kido_test::integrate(problem->robot(), q0, sign * dx.head(n));
+    const Vector q = kido_test::integrate(problem.robot(), q0, sign * dx.head(n));
     EXPECT_TRUE(other.init(0.0, q, v0 + sign * dx.tail(n)).converged());
     return Vector(other.torque());
   };

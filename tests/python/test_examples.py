@@ -51,29 +51,23 @@ def test_anymal_posture_example_converges_and_writes_its_pictures(tmp_path):
         assert (tmp_path / "anymal_final.png").stat().st_size > 5_000
 
 
+def run_example(script, *args, timeout=600):
+    """examples/<script> with the given arguments; its exit status 0 asserted, its stdout returned."""
+    command = [sys.executable, os.path.join(ROOT, "examples", script), *map(str, args)]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc.stdout
+
+
 def test_anymal_mpc_example_stays_within_its_bounds(tmp_path):
     """The issue-12 scenario, shortened: 2 s of posture targets, then the 80 N push (2.5 s); the example
     itself exits 1 if the robot falls, slips, lifts a foot or exceeds a limit."""
-    proc = subprocess.run(
-        [sys.executable, os.path.join(ROOT, "examples", "anymal_mpc.py"), "--duration", "2", "--no-video"]
-        + ["--out", str(tmp_path)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "posture: 2.0 s simulated" in proc.stdout and "push: 2.5 s simulated" in proc.stdout
+    out = run_example("anymal_mpc.py", "--duration", 2, "--no-video", "--out", tmp_path)
+    assert "posture: 2.0 s simulated" in out and "push: 2.5 s simulated" in out
     assert (tmp_path / "posture.png").stat().st_size > 10_000 and (tmp_path / "summary.json").exists()
 
 
 def test_arm_mpc_example_tracks_its_target(tmp_path):
-    proc = subprocess.run(
-        [sys.executable, os.path.join(ROOT, "examples", "arm_mpc.py"), "--duration", "2.5", "--no-video"]
-        + ["--out", str(tmp_path)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "hand tracking error after 1 s" in proc.stdout
+    out = run_example("arm_mpc.py", "--duration", 2.5, "--no-video", "--out", tmp_path)
+    assert "hand tracking error after 1 s" in out
     assert (tmp_path / "tracking.png").stat().st_size > 10_000

@@ -202,3 +202,20 @@ def test_other_quadrupeds_stand_and_follow_a_target_in_mujoco(name):
     assert summary["feet_in_contact_min"] == 4 and summary["foot_clearance_max_m"] < 0.0
     assert summary["torque_use_max"] <= 1.0 and summary["position_limit_excess_max"] == 0.0
     assert log.q[-1, 0] - q_rest[0] > 0.012
+
+
+def test_solver_shift_in_time_and_residuals(anymal):
+    """The Solver's receding-horizon shift from Python: by 0 it keeps the converged iterate (residuals
+    unchanged); a negative or non-finite elapsed time is a ValueError."""
+    problem = legged.posture_problem(anymal, legged.feet("anymal"), N=10, T=0.5)
+    solver = kido.Solver(problem)
+    assert solver.solve().converged
+    before = solver.residuals()
+    assert max(before) < 1e-8
+    solver.shift_in_time(0.0)
+    assert solver.residuals() == before
+    solver.shift_in_time(0.5 * problem.dt)  # a half stage: a warm start off the solution, still finite
+    assert all(np.isfinite(solver.residuals()))
+    for bad in (-1e-3, float("nan")):
+        with pytest.raises(ValueError, match="elapsed"):
+            solver.shift_in_time(bad)

@@ -91,6 +91,7 @@ class MPC {
   const std::shared_ptr<Problem>& problemPtr() const { return problem_; }
 
  private:
+  void applyInitOptions(SolverOptions& so) const;  // the MPC's fields of the solver's options for init()
   void checkState(const Vector& q, const Vector& v, const char* what) const;
   void findConfigurationCosts();
   void applySchedule(double t);
