@@ -58,6 +58,7 @@ add_library(kido STATIC
   src/solver/solution.cpp
   src/solver/solver.cpp
   src/solver/restoration.cpp
+  src/solver/line_search.cpp
   src/solver/iteration_log.cpp
   src/riccati/riccati.cpp
   src/riccati/constrained_riccati.cpp

@@ -14,16 +14,19 @@ int runRobustness(Options& o) {
   if (!arm.robot) throw std::invalid_argument(arm.missing + "; or pass --urdf path/to/panda.urdf");
 
   Runners solvers;
-  auto kido = [&](const char* name, bool line_search, bool exact_hessian, bool switch_to_exact_hessian) {
+  using Method = kido::LineSearchMethod;
+  auto kido = [&](const char* name, bool line_search, bool exact_hessian, bool switch_to_exact_hessian,
+                  Method method = Method::Filter) {
     kido::SolverOptions options;
     options.max_iterations = e.max_iterations, options.kkt_tolerance = 1e-8,
-    options.line_search = line_search;
+    options.line_search = line_search, options.line_search_method = method;
     options.exact_hessian = exact_hessian, options.switch_to_exact_hessian = switch_to_exact_hessian;
     solvers.push_back(std::make_unique<KidoRunner>(name, kidoProblem(arm, 50), options));
   };
   kido("kido-noLS (full Newton, Gauss-Newton: the paper)", false, false, false);
   kido("kido GN (line search, no Hessian switch)", true, false, false);
-  kido("kido (defaults: line search, Hessian switch)", true, false, true);
+  kido("kido (defaults: filter line search, Hessian switch)", true, false, true);
+  kido("kido, merit line search (Hessian switch)", true, false, true, Method::Merit);
   kido("kido exact Hessian (line search)", true, true, false);
   const std::size_t kido_count = solvers.size();
   const CrocSpec recorded{&arm, 50, 1, e.max_iterations, true};

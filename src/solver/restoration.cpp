@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "kido/solver/contact_stage.hpp"
 #include "kido/solver/solver.hpp"
 
 namespace kido {
@@ -21,6 +22,17 @@ double Solver::infeasibility() const {
   return theta;
 }
 
+double Solver::maxConstraintViolation() const {
+  double worst = initial_residual_.lpNorm<Eigen::Infinity>();
+  for (const auto& st : stages_) {
+    worst = std::max(worst, st->ineq.max_violation);
+    if (st->id_residual.size() > 0) worst = std::max(worst, st->id_residual.lpNorm<Eigen::Infinity>());
+    if (st->state_residual.size() > 0) worst = std::max(worst, st->state_residual.lpNorm<Eigen::Infinity>());
+    if (st->contact) worst = std::max(worst, st->contact->equality.lpNorm<Eigen::Infinity>());
+  }
+  return worst;
+}
+
 void Solver::enterRestoration() {
   // In the spirit of Ipopt's restoration phase, in the same Riccati structure: minimise the inequalities'
   // violation ρ Σ p Δτ with the elastic rows g + s - p = 0 (the dynamics (2)–(5) alone can always be met:
@@ -30,6 +42,10 @@ void Solver::enterRestoration() {
   restoration_entry_infeasibility_ = infeasibility();
   restoration_reference_ = solution_;
   main_barrier_ = barrier_;
+  // Ipopt's barrier of the phase, μ_R = max(μ, |c|∞): the phase's own problem is scaled by the violation
+  // it removes. With the main phase's ε (0.1 against violations in the hundreds of N·m) the phase's KKT
+  // error never reached κ_ε ε, its ε never fell and its steps crawled at the fraction to the boundary.
+  barrier_ = std::max(barrier_, std::min(maxConstraintViolation(), kMaxRestorationBarrier));
   restoration_ = true;
   ++restorations_;
   // The restoration objective is linear in p: its curvature is that of the constraints, mostly β^T ∇²ID,
@@ -48,6 +64,7 @@ void Solver::enterRestoration() {
     solution_.mu[i].setZero();
   }
   evaluateAt(solution_, exact_hessian_active_);
+  resetFilter();  // the phase's own θ and φ
 }
 
 bool Solver::stalls(const std::vector<IterationStats>& history) const {
@@ -81,9 +98,10 @@ void Solver::leaveRestoration() {
   // The main phase resumes at the restoration's iterate: its rows' residual g + s is the elastic p, and
   // the duals ν in (0, ρ) are valid main-phase duals.
   restoration_ = false;
-  barrier_ = std::max(barrier_, main_barrier_);
+  barrier_ = main_barrier_;
   exact_hessian_active_ = options_.exact_hessian && !contact_path_;
   evaluateAt(solution_, exact_hessian_active_);
+  resetFilter();
 }
 
 void Solver::describeInfeasibility() {

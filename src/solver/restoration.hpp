@@ -8,6 +8,8 @@ namespace kido::internal {
 constexpr double kRestorationPenalty = 1e3;
 constexpr double kRestorationProgress = 0.9;
 constexpr int kMaxRestorations = 5;
+// The phase's barrier starts at the main phase's violation |c|∞ (Ipopt's μ_R), at most this.
+constexpr double kMaxRestorationBarrier = 1e2;
 // The main phase also enters it when it stalls: kStallWindow steps in a row shorter than kStallStep (the
 // fraction to the boundary or the line search cuts them) that leave the primal residual within 1%.
 constexpr int kStallWindow = 5;

@@ -65,6 +65,10 @@ const char* toString(BarrierUpdate update) {
   return "unknown";
 }
 
+const char* toString(LineSearchMethod method) {
+  return method == LineSearchMethod::Filter ? "filter" : "merit";
+}
+
 void SolverOptions::check() const {
   auto fail = [](const std::string& msg) { throw std::invalid_argument("kido.SolverOptions: " + msg); };
   if (max_iterations < 0) fail("max_iterations must be >= 0");
@@ -504,6 +508,7 @@ void Solver::shiftBarrier(double barrier) {
   });
   barrier_ = barrier;
   sumStageMeasures();
+  filter_.clear();  // a new barrier problem (Ipopt resets its filter too)
 }
 
 bool Solver::gaussNewtonDirection() {
@@ -561,78 +566,6 @@ bool Solver::describeNonFinite(const char* what) {
   return true;
 }
 
-double Solver::merit(double rho) const { return cost_ + barrier_cost_ + rho * constraint_l1_; }
-
-double Solver::meritDirectionalDerivative(double rho) const {
-  // D φ = ∇J·Δy - ρ |c|_1, since the Newton step satisfies the linearised constraints.
-  const int n = problem_->robot().nv(), N = problem_->numStages();
-  double slope = 0;
-  for (int i = 0; i <= N; ++i) {
-    const Vector& g = stages_[i]->g;
-    slope += g.segment(0, n).dot(direction_.dq[i]) + g.segment(n, n).dot(direction_.dv[i]);
-    if (i < N) slope += g.segment(2 * n, n).dot(direction_.da[i]) + g.segment(3 * n, n).dot(direction_.du[i]);
-    if (i < N && direction_.df[i].size() > 0)
-      slope += g.segment(4 * n, direction_.df[i].size()).dot(direction_.df[i]);
-    if (stages_[i]->ineq.m > 0) {  // the barrier -ε scale Σ log s
-      const double scale = i < N ? problem_->timeStep() : 1.0;
-      slope -= barrier_ * scale * direction_.ds[i].cwiseQuotient(solution_.s[i]).sum();
-      if (restoration_)  // and the elastic rows' ρ scale Σ p - ε scale Σ log p
-        slope += scale * (kRestorationPenalty * direction_.dp[i].sum() -
-                          barrier_ * direction_.dp[i].cwiseQuotient(solution_.p[i]).sum());
-    }
-  }
-  return slope - rho * constraint_l1_;
-}
-
-double Solver::lineSearch(double& rho) {
-  // l1 exact-penalty merit with Armijo backtracking: a penalty above the largest new multiplier makes
-  // the Newton direction a descent direction of the merit (Nocedal & Wright, Thm. 18.2).
-  const int N = problem_->numStages();
-  double max_multiplier = 0;
-  for (int i = 0; i <= N; ++i) {
-    max_multiplier = std::max({max_multiplier, direction_.lambda[i].lpNorm<Eigen::Infinity>(),
-                               direction_.gamma[i].lpNorm<Eigen::Infinity>()});
-    if (i < N) max_multiplier = std::max(max_multiplier, direction_.beta[i].lpNorm<Eigen::Infinity>());
-    if (i < N && direction_.mu[i].size() > 0)
-      max_multiplier = std::max(max_multiplier, direction_.mu[i].lpNorm<Eigen::Infinity>());
-    if (stages_[i]->ineq.m > 0)
-      max_multiplier =
-          std::max(max_multiplier, (solution_.nu[i] + direction_.dnu[i]).lpNorm<Eigen::Infinity>());
-  }
-  rho = std::max(rho, 1.1 * max_multiplier + 1e-6);
-  const double phi0 = merit(rho);
-  const double slope = meritDirectionalDerivative(rho);
-  const double kkt0 = barrier_kkt_error_;
-  // Near the solution the merit decrease falls below round-off; a step that reduces the KKT error itself
-  // is then accepted too (the second criterion of a filter on (merit, KKT error)).
-  const double roundoff = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + std::abs(phi0));
-  bool finite_trial = false;
-  nonfinite_trials_only_ = false;  // also when no step size is tried (fraction to the boundary < min_step)
-  for (double alpha = max_step_primal_; alpha >= options_.min_step; alpha *= options_.backtracking) {
-    applyStep(problem_->robot(), solution_, direction_, alpha, max_step_dual_, trial_, scratch_,
-              restoration_);
-    evaluateAt(trial_, exact_hessian_active_);
-    const double phi = merit(rho);
-    // A trial with non-finite values is cut back even without line search (as Ipopt does): the iterate
-    // stays finite, so the solve can end on it and a warm start stays usable.
-    // (The model's measures, not phi: the penalty ρ may overflow on its own when multipliers blow up.)
-    const bool finite =
-        std::isfinite(cost_ + barrier_cost_ + constraint_l1_) && std::isfinite(barrier_kkt_error_);
-    finite_trial = finite_trial || finite;
-    nonfinite_trials_only_ = !finite_trial;
-    if (!finite) describeNonFinite("a trial step");
-    const bool armijo = phi <= phi0 + options_.armijo * alpha * std::min(slope, 0.0) + roundoff;
-    const bool kkt_decrease = barrier_kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
-    if (finite && (!options_.line_search || armijo || kkt_decrease)) {
-      std::swap(solution_, trial_);
-      if (!restoration_ && safeguardDuals()) evaluateAt(solution_, exact_hessian_active_);
-      return alpha;
-    }
-  }
-  evaluateAt(solution_, exact_hessian_active_);
-  return 0;
-}
-
 SolverResult Solver::solve() {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -652,6 +585,7 @@ SolverResult Solver::solve() {
   restorations_ = 0;
   const bool infeasible_start = interior_point && initialStateViolatesFixedRows();
   evaluate();
+  resetFilter();
   for (int k = 0;; ++k) {
     if (restoration_ && restorationSucceeded()) {
       leaveRestoration();
@@ -746,7 +680,7 @@ SolverResult Solver::solve() {
   }
   if (restoration_) {  // report the problem's own cost and KKT error at the restoration's last iterate
     restoration_ = false;
-    barrier_ = std::max(barrier_, main_barrier_);
+    barrier_ = main_barrier_;
     evaluateAt(solution_, false);
   }
   result.restorations = restorations_;

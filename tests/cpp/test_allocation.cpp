@@ -479,12 +479,18 @@ TEST(Allocation, InteriorPointIterationsAllocateNothing) {
     }
   });
   EXPECT_EQ(iteration.count, 0) << iteration;
-  for (const auto update : {kido::BarrierUpdate::Monotone, kido::BarrierUpdate::Adaptive}) {
+  using kido::BarrierUpdate;
+  using kido::LineSearchMethod;
+  for (const auto& [update, method] : {std::pair{BarrierUpdate::Monotone, LineSearchMethod::Filter},
+                                       std::pair{BarrierUpdate::Adaptive, LineSearchMethod::Filter},
+                                       std::pair{BarrierUpdate::Monotone, LineSearchMethod::Merit}}) {
     solver.options().barrier_update = update;  // adaptive: the probing's extra Riccati solve per iteration
+    solver.options().line_search_method = method;
     solver.initializeFromInitialState();
     SolverResult r;
     const Allocations a = countAllocations([&] { r = solver.solve(); });
-    ASSERT_TRUE(r.converged()) << toString(update) << ": " << r.reason << " after " << r.iterations;
+    ASSERT_TRUE(r.converged()) << toString(update) << ", " << toString(method) << ": " << r.reason << " after "
+                               << r.iterations;
     EXPECT_GT(r.barrier, 0);
     expectOnlyResultAllocations(a, r, solver.options());
   }

@@ -216,8 +216,9 @@ TEST(Restoration, RiccatiDirectionMatchesTheDenseNewtonSystemWithElasticRows) {
   }
 }
 
-// Entering the restoration phase splits each row's g into s - p = -g with s p = ε (so both are positive
-// and the row residual is zero), with the dual strictly inside (0, ρ).
+// Entering the restoration phase splits each row's g into s - p = -g with s p = ε_R (so both are positive
+// and the row residual is zero), with the dual strictly inside (0, ρ). ε_R is Ipopt's max(ε, |c|∞): the
+// phase's barrier is scaled by the violation it has to remove (capped at 100).
 TEST(Restoration, ElasticRowsStartCentredAndFeasible) {
   Rng rng(550);
   auto c = constrainedCase(4, rng);
@@ -225,18 +226,29 @@ TEST(Restoration, ElasticRowsStartCentredAndFeasible) {
   solver.setInitialGuess(c.guess);
   solver.setBarrier(0.05);
   solver.evaluate();
+  double violation = 0;  // |c|∞ over the stages: (2), (4) and max(0, g)
+  for (int i = 0; i <= 4; ++i) {
+    const auto& st = solver.stageData(i);
+    violation = std::max({violation, st.ineq.g.maxCoeff(), st.state_residual.lpNorm<Eigen::Infinity>()});
+    if (i < 4) violation = std::max(violation, st.id_residual.lpNorm<Eigen::Infinity>());
+  }
+  ASSERT_GT(violation, 0.05) << "the case must exercise the barrier's scaling";
   solver.startRestoration();
+  const double barrier = solver.barrier();
+  EXPECT_GE(barrier, std::min(violation, 100.0));
+  EXPECT_LE(barrier, 100.0);
   for (int i = 0; i <= 4; ++i) {
     const auto& d = solver.stageData(i).ineq;
     const kido::Solution& x = solver.solution();
     ASSERT_GT(d.m, 0);
-    EXPECT_LE((x.s[i] - x.p[i] + d.g).lpNorm<Eigen::Infinity>(), 1e-12) << "stage " << i;
-    EXPECT_LE((x.s[i].cwiseProduct(x.p[i]).array() - 0.05).abs().maxCoeff(), 1e-12) << "stage " << i;
+    EXPECT_LE((x.s[i] - x.p[i] + d.g).lpNorm<Eigen::Infinity>(), 1e-12 * (1 + barrier)) << "stage " << i;
+    EXPECT_LE((x.s[i].cwiseProduct(x.p[i]).array() - barrier).abs().maxCoeff(), 1e-12 * (1 + barrier))
+        << "stage " << i;
     EXPECT_GT(x.s[i].minCoeff(), 0);
     EXPECT_GT(x.p[i].minCoeff(), 0);
     EXPECT_GT(x.nu[i].minCoeff(), 0);
     EXPECT_LT(x.nu[i].maxCoeff(), d.penalty);
-    EXPECT_LE(d.residual.lpNorm<Eigen::Infinity>(), 1e-12) << "stage " << i;
+    EXPECT_LE(d.residual.lpNorm<Eigen::Infinity>(), 1e-12 * (1 + barrier)) << "stage " << i;
   }
 }
 

@@ -547,9 +547,15 @@ TEST(Status, InitialStateOutsideAStageZeroBoundIsInfeasible) {
 // restoration phase minimises the violation and reports `infeasible`, naming a violated constraint, with a
 // trajectory that satisfies the dynamics. With a torque box of 1.5x the gravity torque the same problem
 // converges (heldArmProblem: test_common.hpp).
-TEST(Status, ArmThatCannotHoldItselfIsInfeasible) {
+// Both line searches (the filter, the default, and the l1 merit) detect the infeasibility and solve the
+// holdable variant.
+class HeldArm : public ::testing::TestWithParam<kido::LineSearchMethod> {};
+
+TEST_P(HeldArm, ThatCannotHoldItselfIsInfeasible) {
   const auto problem = heldArmProblem(0.3);
-  Solver solver(problem);
+  kido::SolverOptions options;
+  options.line_search_method = GetParam();
+  Solver solver(problem, options);
   const SolverResult result = solver.solve();
   ASSERT_EQ(result.status, SolverStatus::Infeasible) << toString(result.status) << ": " << result.reason;
   EXPECT_GE(result.restorations, 1);
@@ -572,10 +578,38 @@ TEST(Status, ArmThatCannotHoldItselfIsInfeasible) {
   for (const auto& row : result.history) history_has_restoration = history_has_restoration || row.restoration;
   EXPECT_TRUE(history_has_restoration);
 
-  Solver holdable(heldArmProblem(1.5));
+  Solver holdable(heldArmProblem(1.5), options);
   const SolverResult r = holdable.solve();
   ASSERT_TRUE(r.converged()) << toString(r.status) << ": " << r.reason;
   EXPECT_LE(r.max_violation, 1e-8);
+}
+
+INSTANTIATE_TEST_SUITE_P(Status, HeldArm,
+                         ::testing::Values(kido::LineSearchMethod::Filter, kido::LineSearchMethod::Merit),
+                         [](const auto& info) { return std::string(kido::toString(info.param)); });
+
+// The filter keeps the non-dominated pairs (θ, φ) only, rejects what they dominate, and stays within its
+// capacity (it never allocates after construction).
+TEST(Filter, KeepsTheNonDominatedPairsWithinItsCapacity) {
+  kido::Filter filter(3);
+  EXPECT_FALSE(filter.dominates(1.0, 1.0));
+  filter.add(1.0, 5.0);
+  filter.add(3.0, 2.0);
+  EXPECT_TRUE(filter.dominates(1.0, 5.0));
+  EXPECT_TRUE(filter.dominates(4.0, 2.5));
+  EXPECT_FALSE(filter.dominates(0.5, 6.0));  // less violation
+  EXPECT_FALSE(filter.dominates(2.0, 3.0));  // between the two corners
+  EXPECT_FALSE(filter.dominates(4.0, 1.0));  // lower objective
+  filter.add(0.5, 1.0);                      // dominates both entries: they go
+  EXPECT_EQ(filter.size(), 1u);
+  EXPECT_TRUE(filter.dominates(1.0, 5.0));
+  filter.add(0.1, 9.0);
+  filter.add(0.01, 20.0);
+  filter.add(0.001, 30.0);  // full: the oldest, (0.5, 1), goes
+  EXPECT_EQ(filter.size(), 3u);
+  EXPECT_FALSE(filter.dominates(0.6, 2.0));
+  filter.clear();
+  EXPECT_FALSE(filter.dominates(1e9, 1e9));
 }
 
 // 0.5 |v - v̄|² whose residual is NaN where v_0 (joint 0) differs from v̄_0, or, with nan_at_start, where it

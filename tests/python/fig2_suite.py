@@ -953,11 +953,18 @@ def main(argv=None):
     parser.add_argument(
         "--barrier-update", choices=("monotone", "adaptive"), help="kido's barrier strategy (default: kido's)"
     )
+    parser.add_argument(
+        "--line-search-method", choices=("merit", "filter"), help="kido's line search (default: kido's)"
+    )
     parser.add_argument("--iiwa-urdf", help="a URDF for 'iiwa' instead of the built-in IIWA14 model")
     args = parser.parse_args(argv)
     IIWA_URDF_PATH = args.iiwa_urdf
     seeds = range(args.seed, args.seed + args.instances)
-    options = {"barrier_update": args.barrier_update} if args.barrier_update else None
+    options = {
+        key: value
+        for key, value in (("barrier_update", args.barrier_update), ("line_search_method", args.line_search_method))
+        if value
+    } or None
     start = time.perf_counter()
     runs = run_suite(seeds, options, progress=None if args.quiet else sys.stdout)
     table = summarise(runs)

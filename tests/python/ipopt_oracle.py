@@ -1156,10 +1156,17 @@ def main(argv=None):
     parser.add_argument(
         "--barrier-update", choices=("monotone", "adaptive"), help="kido's barrier strategy (default: kido's)"
     )
+    parser.add_argument(
+        "--line-search-method", choices=("merit", "filter"), help="kido's line search (default: kido's)"
+    )
     args = parser.parse_args(argv)
     seeds = range(args.seed, args.seed + args.instances)
     start = time.perf_counter()
-    options = {"barrier_update": args.barrier_update} if args.barrier_update else None
+    options = {
+        key: value
+        for key, value in (("barrier_update", args.barrier_update), ("line_search_method", args.line_search_method))
+        if value
+    } or None
     comparisons = run_suite(
         seeds, options, progress=None if args.quiet else sys.stdout, diagnose_failures=not args.no_diagnose
     )

@@ -69,6 +69,21 @@ def test_adaptive_barrier_reaches_the_monotone_optimum(tight):
     assert np.all(np.abs(adaptive.u) <= u_max + 1e-8) and np.all(np.abs(adaptive.v[:-1]) <= v_max + 1e-8)
 
 
+@pytest.mark.parametrize("method", ["merit", "filter"])
+def test_both_line_searches_reach_the_same_optimum(tight, method):
+    """The filter (the default) and the l1 merit accept different steps; the optimum and the limits are the same."""
+    free, problem, result, u_max, v_max = tight
+    options = kido.SolverOptions()
+    options.max_iterations = 300
+    assert kido.SolverOptions().line_search_method == "filter"
+    options.line_search_method = method
+    assert options.line_search_method == method
+    other = kido.Solver(problem, options).solve()
+    assert other.converged and other.kkt_error <= 1e-8, (other.status, other.kkt_error)
+    assert abs(other.cost - result.cost) <= 1e-6 * abs(result.cost), (other.cost, result.cost)
+    assert np.all(np.abs(other.u) <= u_max + 1e-8) and np.all(np.abs(other.v[:-1]) <= v_max + 1e-8)
+
+
 def test_complementarity_vanishes_with_the_barrier(tight):
     _, _, result, _, _ = tight
     barrier = result.history["barrier"]
@@ -212,6 +227,8 @@ def test_bad_constraint_input_raises_before_solving(robot):
         problem.add_running_constraint(kido.TorqueLimits(robot), stage=5)
     with pytest.raises(ValueError, match="barrier_update"):
         kido.SolverOptions().barrier_update = "sometimes"
+    with pytest.raises(ValueError, match="'merit' or 'filter'"):
+        kido.SolverOptions().line_search_method = "wolfe"
 
 
 def test_urdf_limits_are_the_defaults(robot):

@@ -11,18 +11,14 @@ import pytest
 
 import fig2_suite as suite
 
-#: kido's failures of the property today, by seed: xfail(strict). In the full suite (seeds 0-999) the only
-#: failures are 3 infeasible_hold instances (287, 639 Panda; 894 iiwa), all alike; 639 is the cheapest (6 s).
-KIDO_FAILS_TODAY = {
-    639: "infeasible_hold (hold_argument margin 21x): the restoration phase starts at iteration 8 and never "
-    "ends: 290 iterations of steps 0.02-0.04 at barrier 0.1 while the inequality violation grows to ~250 and "
-    "the KKT error to ~4e3; max_iterations instead of 'infeasible', on an iterate off the dynamics (1e-1)",
-}
+#: kido's failures of the property today, by seed: xfail(strict). In the full suite (seeds 0-999) there are none
+#: since the restoration phase starts at Ipopt's barrier max(mu, |c|_inf) and the line search is a filter.
+KIDO_FAILS_TODAY = {}
 
 
 #: The subset kido runs on: seeds 0-15 are every kind on both robots (robot = seed % 2, kind = seed // 2 % 8;
-#: 8, an iiwa weak_torque instance of the unknown class on which kido stops at max_iterations after 5 s, is left
-#: to the full suite); 22/23 add starts outside both the position and the velocity boxes, 24/57 weak_torque
+#: 8, an iiwa weak_torque instance of the unknown class, is left to the full suite: kido reports it infeasible
+#: after 4 s); 22/23 add starts outside both the position and the velocity boxes, 24/57 weak_torque
 #: instances a rollout certifies (iiwa, Panda), 32 an unknown-class iiwa reach, and KIDO_FAILS_TODAY. About 25 s
 #: on two cores.
 SUBSET = [s for s in range(16) if s != 8] + [22, 23, 24, 32, 57] + sorted(KIDO_FAILS_TODAY)

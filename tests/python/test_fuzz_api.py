@@ -798,14 +798,18 @@ def test_stage_indices(N, stage, data):
 # 5. Solver options: every field, in and out of range, wrong types
 
 MAX_THREADS = kido.SolverOptions.max_threads
+#: The options that take one of a few names.
+ENUM_OPTIONS = {"barrier_update": ("monotone", "fixed", "adaptive"), "line_search_method": ("merit", "filter")}
 
 
 def option_values(field):
     if field in BOOL_OPTIONS:
         return st.one_of(st.booleans(), st.integers(0, 2), st.none(), st.text(max_size=2))
-    if field == "barrier_update":
+    if field in ENUM_OPTIONS:
         return st.one_of(
-            st.sampled_from(["monotone", "fixed", "Monotone", "", "sometimes"]), st.integers(), st.none()
+            st.sampled_from(list(ENUM_OPTIONS[field]) + [ENUM_OPTIONS[field][0].title(), "", "sometimes"]),
+            st.integers(),
+            st.none(),
         )
     if field in INT_OPTIONS:
         # A valid max_iterations stays small: with random options a solve may progress slowly, and must end
@@ -840,13 +844,13 @@ def test_solver_options(data, constraints):
     ValueError when the solver is built (or its options assigned); in range, solve() returns a proper result."""
     options = kido.SolverOptions()
     options.max_iterations = 60
-    fields = list(OPTION_RANGES) + BOOL_OPTIONS + ["barrier_update"]
+    fields = list(OPTION_RANGES) + BOOL_OPTIONS + list(ENUM_OPTIONS)
     for field in data.draw(st.lists(st.sampled_from(fields), max_size=6, unique=True), label="fields"):
         value = data.draw(option_values(field), label=field)
         ok, out = attempt(f"SolverOptions.{field} =", setattr, options, field, value)
-        if field == "barrier_update":
-            assert ok == (value in ("monotone", "fixed")), (value, out)
-            assert isinstance(out, TypeError) or ok or "monotone" in str(out)
+        if field in ENUM_OPTIONS:
+            assert ok == (value in ENUM_OPTIONS[field]), (field, value, out)
+            assert isinstance(out, TypeError) or ok or ENUM_OPTIONS[field][0] in str(out)
         elif field in BOOL_OPTIONS:
             assert ok == isinstance(value, bool), (field, value)
         elif field in INT_OPTIONS:
@@ -999,6 +1003,7 @@ def problems(draw):
     options.exact_hessian = draw(st.booleans(), label="exact_hessian")
     options.switch_to_exact_hessian = draw(st.booleans(), label="switch")
     options.barrier_update = draw(st.sampled_from(["monotone", "fixed"]), label="barrier_update")
+    options.line_search_method = draw(st.sampled_from(["merit", "filter"]), label="line_search_method")
     options.barrier_init = draw(st.sampled_from([0.1, 1e-3, 1.0, 1e-8]), label="barrier_init")
     return problem, limits, options
 
@@ -1268,12 +1273,18 @@ class ProblemAndSolver(RuleBasedStateMachine):
         ok, value = attempt("kkt_error", self.solver.kkt_error)
         assert ok and (value >= 0 or math.isnan(value)), value
 
-    @rule(line_search=st.booleans(), exact=st.booleans(), barrier=st.sampled_from(["monotone", "fixed"]))
-    def change_options(self, line_search, exact, barrier):
+    @rule(
+        line_search=st.booleans(),
+        exact=st.booleans(),
+        barrier=st.sampled_from(["monotone", "fixed"]),
+        method=st.sampled_from(["merit", "filter"]),
+    )
+    def change_options(self, line_search, exact, barrier, method):
         self.replay(f"solver.options.line_search, solver.options.exact_hessian = {line_search}, {exact}")
-        self.replay(f"solver.options.barrier_update = '{barrier}'")
+        self.replay(f"solver.options.barrier_update, solver.options.line_search_method = '{barrier}', '{method}'")
         options = self.solver.options
-        options.line_search, options.exact_hessian, options.barrier_update = line_search, exact, barrier
+        options.line_search, options.exact_hessian = line_search, exact
+        options.barrier_update, options.line_search_method = barrier, method
 
     @rule()
     def solve(self):

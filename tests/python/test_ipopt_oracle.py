@@ -241,8 +241,7 @@ def test_kido_and_ipopt_agree_on_simple_instances(make):
 
 #: kido's failures today, by seed (kido as installed; see the full suite's output for the rest).
 KIDO_FAILS_TODAY = {
-    46: "must_fall: creeps for 300 iterations (merit steps 2^-5, barrier stuck at 1.5e-4, KKT error growing) "
-    "towards a worse local optimum (49.44 vs Ipopt's 42.09)",
+    46: "must_fall: converges (84 iterations) to a worse local optimum (49.44 vs Ipopt's 42.09)",
     146: "must_fall: converges to a worse KKT point (+2.6 % cost; Ipopt restarted there leaves it for its optimum)",
 }
 

@@ -10,6 +10,7 @@
 #include "kido/ocp/problem.hpp"
 #include "kido/riccati/constrained_riccati.hpp"
 #include "kido/riccati/riccati.hpp"
+#include "kido/solver/filter.hpp"
 #include "kido/solver/solution.hpp"
 #include "kido/solver/stage_kkt.hpp"
 
@@ -28,12 +29,26 @@ enum class BarrierUpdate {
   Adaptive,
 };
 const char* toString(BarrierUpdate update);
+
+/// How the line search accepts a step (with line_search = true).
+enum class LineSearchMethod {
+  /// Armijo on the l1 merit J + barrier + ρ |c|₁, ρ above the largest multiplier.
+  Merit,
+  /// Wächter & Biegler's filter (Ipopt): a trial is accepted if it reduces the constraint violation θ or
+  /// the barrier objective φ enough and no earlier iterate dominates it (Armijo on φ once θ is small). It
+  /// keeps the full Newton steps that a merit with a large ρ cuts short near curved constraints (the
+  /// Maratos effect).
+  Filter,
+};
+const char* toString(LineSearchMethod method);
+
 struct SolverOptions {
   int max_iterations = 300;     ///< Gauss-Newton converges linearly: a few of the paper's trials need ~200
   double kkt_tolerance = 1e-8;  ///< stop when the l2 norm of the KKT residual is at most this
   int threads = 1;              ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
   bool verbose = false;         ///< print an iteration table to stdout
-  bool line_search = true;      ///< backtracking on an l1 merit function; false: full Newton steps
+  bool line_search = true;      ///< backtracking (see line_search_method); false: full Newton steps
+  LineSearchMethod line_search_method = LineSearchMethod::Filter;
   double armijo = 1e-4;         ///< sufficient-decrease constant of the line search
   double backtracking = 0.5;    ///< step reduction factor
   double min_step = 1e-8;       ///< the line search fails below this step size
@@ -199,11 +214,14 @@ class Solver {
   void enterRestoration();
   void leaveRestoration();
   bool restorationSucceeded() const;
+  double maxConstraintViolation() const;  // |c|∞ of (2)–(5) and the inequalities' violation
   bool stalls(const std::vector<IterationStats>& history) const;  // the main phase crawls: restoration
   void describeInfeasibility();  // reason_ = the constraint family and stages that stay violated
   double merit(double rho) const;
   double meritDirectionalDerivative(double rho) const;
   double lineSearch(double& rho);
+  bool filterAccepts(double theta, double phi, double alpha, double slope, bool& objective_step) const;
+  void resetFilter();
 
   std::shared_ptr<const Problem> problem_;
   SolverOptions options_;
@@ -232,6 +250,9 @@ class Solver {
   RestorationTerms restoration_terms_;  // its objective (reference: restoration_reference_)
   Solution restoration_reference_;      // y_R, the iterate where the phase started
   double restoration_entry_infeasibility_ = 0, main_barrier_ = 0;
+  // Filter line search: the filter, θ and φ at the current iterate, θ's bounds θ_min, θ_max.
+  Filter filter_;
+  double filter_theta_ = 0, filter_phi_ = 0, theta_min_ = 0, theta_max_ = 0;
   double kkt_error_ = 0, primal_residual_ = 0, dual_residual_ = 0, cost_ = 0, constraint_l1_ = 0;
   std::string reason_;
 };
