@@ -138,10 +138,11 @@ void bindSolver(nb::module_& m) {
             else if (v == "filter")
               o.line_search_method = LineSearchMethod::Filter;
             else
-              throw std::invalid_argument("kido.SolverOptions.line_search_method: 'merit' or 'filter', got '" +
-                                          v + "'");
+              throw std::invalid_argument(
+                  "kido.SolverOptions.line_search_method: 'merit' or 'filter', got '" + v + "'");
           },
-          "'merit' (Armijo on the l1 merit J + barrier + rho |c|_1) or 'filter' (Waechter & Biegler's filter,\n"
+          "'merit' (Armijo on the l1 merit J + barrier + rho |c|_1) or 'filter' (Waechter & Biegler's "
+          "filter,\n"
           "as in Ipopt: accepts full Newton steps that a merit with a large rho cuts short near curved\n"
           "constraints).")
       .def_prop_rw(
@@ -171,9 +172,8 @@ void bindSolver(nb::module_& m) {
         std::ostringstream s;
         s << "kido.SolverOptions(max_iterations=" << o.max_iterations << ", kkt_tolerance=" << o.kkt_tolerance
           << ", threads=" << o.threads << ", verbose=" << (o.verbose ? "True" : "False")
-          << ", line_search=" << (o.line_search ? "True" : "False")
-          << ", line_search_method='" << toString(o.line_search_method) << "', barrier_update='"
-          << toString(o.barrier_update) << "')";
+          << ", line_search=" << (o.line_search ? "True" : "False") << ", line_search_method='"
+          << toString(o.line_search_method) << "', barrier_update='" << toString(o.barrier_update) << "')";
         return s.str();
       });
 

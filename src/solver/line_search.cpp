@@ -104,7 +104,8 @@ double Solver::lineSearch(double& rho) {
     if (!finite) describeNonFinite("a trial step");
     bool accepted = !options_.line_search, objective_step = true;
     if (filter && !accepted) {
-      accepted = filterAccepts(constraint_l1_, cost_ + barrier_cost_ - roundoff, alpha, slope, objective_step);
+      accepted =
+          filterAccepts(constraint_l1_, cost_ + barrier_cost_ - roundoff, alpha, slope, objective_step);
     } else if (!accepted) {
       const bool armijo = merit(rho) <= phi0 + options_.armijo * alpha * std::min(slope, 0.0) + roundoff;
       const bool kkt_decrease = barrier_kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;

@@ -489,8 +489,8 @@ TEST(Allocation, InteriorPointIterationsAllocateNothing) {
     solver.initializeFromInitialState();
     SolverResult r;
     const Allocations a = countAllocations([&] { r = solver.solve(); });
-    ASSERT_TRUE(r.converged()) << toString(update) << ", " << toString(method) << ": " << r.reason << " after "
-                               << r.iterations;
+    ASSERT_TRUE(r.converged()) << toString(update) << ", " << toString(method) << ": " << r.reason
+                               << " after " << r.iterations;
     EXPECT_GT(r.barrier, 0);
     expectOnlyResultAllocations(a, r, solver.options());
   }

@@ -962,7 +962,10 @@ def main(argv=None):
     seeds = range(args.seed, args.seed + args.instances)
     options = {
         key: value
-        for key, value in (("barrier_update", args.barrier_update), ("line_search_method", args.line_search_method))
+        for key, value in (
+            ("barrier_update", args.barrier_update),
+            ("line_search_method", args.line_search_method),
+        )
         if value
     } or None
     start = time.perf_counter()

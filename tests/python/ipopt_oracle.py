@@ -1130,10 +1130,10 @@ def summarise(comparisons, out=None):
     return counts
 
 
-def run_suite(seeds, kido_options=None, progress=None, diagnose_failures=True):
+def run_suite(seeds, kido_options=None, progress=None, diagnose_failures=True, ipopt_options=None):
     comparisons = []
     for seed in seeds:
-        c = compare(make_instance(seed), kido_options)
+        c = compare(make_instance(seed), kido_options, ipopt_options)
         if diagnose_failures and c.cls in ("kido_failed", "kido_worse", "kido_invalid"):
             c.diagnosis = diagnose(c)
         comparisons.append(c)
@@ -1159,16 +1159,47 @@ def main(argv=None):
     parser.add_argument(
         "--line-search-method", choices=("merit", "filter"), help="kido's line search (default: kido's)"
     )
+    parser.add_argument(
+        "--kind", choices=sorted(set(KIND_BY_DIGIT.values())), help="only the seeds of this kind (seed %% 10)"
+    )
+    parser.add_argument(
+        "--ipopt-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an Ipopt option over the oracle's (repeatable), e.g. bound_mult_init_method=mu-based: on the "
+        "nonconvex must_fall kind another local optimum is then Ipopt's",
+    )
     args = parser.parse_args(argv)
-    seeds = range(args.seed, args.seed + args.instances)
+    seeds = [
+        s for s in range(args.seed, args.seed + args.instances) if args.kind in (None, KIND_BY_DIGIT[s % 10])
+    ]
+    ipopt_options = {}
+    for item in args.ipopt_option:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            parser.error(f"--ipopt-option takes KEY=VALUE, got {item!r}")
+        for convert in (int, float, str):
+            try:
+                ipopt_options[key] = convert(value)
+                break
+            except ValueError:
+                pass
     start = time.perf_counter()
     options = {
         key: value
-        for key, value in (("barrier_update", args.barrier_update), ("line_search_method", args.line_search_method))
+        for key, value in (
+            ("barrier_update", args.barrier_update),
+            ("line_search_method", args.line_search_method),
+        )
         if value
     } or None
     comparisons = run_suite(
-        seeds, options, progress=None if args.quiet else sys.stdout, diagnose_failures=not args.no_diagnose
+        seeds,
+        options,
+        progress=None if args.quiet else sys.stdout,
+        diagnose_failures=not args.no_diagnose,
+        ipopt_options=ipopt_options or None,
     )
     counts = summarise(comparisons)
     print(f"\nwall time {time.perf_counter() - start:.1f} s", flush=True)
@@ -1178,7 +1209,7 @@ def main(argv=None):
                 {
                     "seeds": [int(s) for s in seeds],
                     "counts": counts,
-                    "ipopt_options": IPOPT_OPTIONS,
+                    "ipopt_options": IPOPT_OPTIONS | ipopt_options,
                     "instances": [c.to_json() for c in comparisons],
                 },
                 f,

@@ -799,7 +799,10 @@ def test_stage_indices(N, stage, data):
 
 MAX_THREADS = kido.SolverOptions.max_threads
 #: The options that take one of a few names.
-ENUM_OPTIONS = {"barrier_update": ("monotone", "fixed", "adaptive"), "line_search_method": ("merit", "filter")}
+ENUM_OPTIONS = {
+    "barrier_update": ("monotone", "fixed", "adaptive"),
+    "line_search_method": ("merit", "filter"),
+}
 
 
 def option_values(field):
@@ -1281,7 +1284,9 @@ class ProblemAndSolver(RuleBasedStateMachine):
     )
     def change_options(self, line_search, exact, barrier, method):
         self.replay(f"solver.options.line_search, solver.options.exact_hessian = {line_search}, {exact}")
-        self.replay(f"solver.options.barrier_update, solver.options.line_search_method = '{barrier}', '{method}'")
+        self.replay(
+            f"solver.options.barrier_update, solver.options.line_search_method = '{barrier}', '{method}'"
+        )
         options = self.solver.options
         options.line_search, options.exact_hessian = line_search, exact
         options.barrier_update, options.line_search_method = barrier, method

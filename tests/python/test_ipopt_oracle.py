@@ -284,3 +284,18 @@ def test_cli_runs_and_writes_json(tmp_path, capsys):
     assert data["seeds"] == [10, 11] and len(data["instances"]) == 2
     assert sum(data["counts"].values()) == 2
     assert {"class", "ipopt", "kido", "instance"} <= set(data["instances"][0])
+
+
+def test_cli_selects_a_kind_and_passes_ipopt_options(tmp_path, capsys):
+    import json
+
+    out = tmp_path / "suite.json"
+    argv = ["--instances", "20", "--kind", "tight_hold", "--quiet", "--no-diagnose", "--json", str(out)]
+    assert oracle.main(argv + ["--ipopt-option", "bound_mult_init_method=mu-based"]) == 0
+    data = json.loads(out.read_text())
+    assert data["seeds"] == [s for s in range(20) if oracle.KIND_BY_DIGIT[s % 10] == "tight_hold"]
+    assert data["ipopt_options"]["bound_mult_init_method"] == "mu-based"
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        oracle.main(["--ipopt-option", "bound_push"])
+    assert "KEY=VALUE" in capsys.readouterr().err

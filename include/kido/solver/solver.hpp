@@ -48,10 +48,10 @@ struct SolverOptions {
   int threads = 1;              ///< OpenMP threads for the stage-parallel parts (Algorithm 1, lines 1–3, 7–9)
   bool verbose = false;         ///< print an iteration table to stdout
   bool line_search = true;      ///< backtracking (see line_search_method); false: full Newton steps
-  LineSearchMethod line_search_method = LineSearchMethod::Filter;
-  double armijo = 1e-4;         ///< sufficient-decrease constant of the line search
-  double backtracking = 0.5;    ///< step reduction factor
-  double min_step = 1e-8;       ///< the line search fails below this step size
+  LineSearchMethod line_search_method = LineSearchMethod::Filter;  ///< how a trial is accepted
+  double armijo = 1e-4;       ///< sufficient-decrease constant of the line search
+  double backtracking = 0.5;  ///< step reduction factor
+  double min_step = 1e-8;     ///< the line search fails below this step size
   /// false: the paper's Gauss-Newton Hessian (second derivatives of ID dropped). true: add β^T ∇²ID Δτ
   /// (pinocchio's second-order RNEA derivatives, ~6x the cost of the first-order ones) for fast local
   /// convergence where Gauss-Newton converges slowly; an iteration whose Riccati recursion then meets an
