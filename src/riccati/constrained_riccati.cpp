@@ -68,7 +68,11 @@ ConstrainedRiccatiFactor::ConstrainedRiccatiFactor(int n, int m_, int c_)
       c(c_),
       P(Eigen::MatrixXd::Zero(2 * n, 2 * n)),
       p(Eigen::VectorXd::Zero(2 * n)),
-      law(Eigen::MatrixXd::Zero(m_ + c_, 2 * n + 1)) {}
+      law(Eigen::MatrixXd::Zero(m_ + c_, 2 * n + 1)),
+      Linv(Eigen::MatrixXd::Zero(m_, m_)),
+      ZV(Eigen::MatrixXd::Zero(m_, 2 * n + 1 + c_)),
+      Minv(Eigen::MatrixXd::Zero(c_, c_)),
+      H(Eigen::MatrixXd::Zero(c_, 2 * n + 1)) {}
 
 ConstrainedRiccatiWorkspace::ConstrainedRiccatiWorkspace(int n, int max_m, int max_c, int max_kkt)
     : T(Eigen::MatrixXd::Zero(n, n)),
@@ -78,14 +82,12 @@ ConstrainedRiccatiWorkspace::ConstrainedRiccatiWorkspace(int n, int max_m, int m
       kkt(Eigen::MatrixXd::Zero(max_kkt, max_kkt)),
       rhs(Eigen::MatrixXd::Zero(max_kkt, 2 * n + 1)),
       L(Eigen::MatrixXd::Zero(max_m, max_m)),
-      Linv(Eigen::MatrixXd::Zero(max_m, max_m)),
       S(Eigen::MatrixXd::Zero(max_c, max_c)),
-      Sinv(Eigen::MatrixXd::Zero(max_c, max_c)),
       TD(Eigen::MatrixXd::Zero(max_m, 2 * n + 1 + max_c)),
-      ZV(Eigen::MatrixXd::Zero(max_m, 2 * n + 1 + max_c)),
       mu_rhs(Eigen::MatrixXd::Zero(max_c, 2 * n + 1)),
-      mu_half(Eigen::MatrixXd::Zero(max_c, 2 * n + 1)),
       w_rhs(Eigen::MatrixXd::Zero(max_m, 2 * n + 1)),
+      w_x(Eigen::VectorXd::Zero(max_m)),
+      mu_x(Eigen::VectorXd::Zero(max_c)),
       visited(max_kkt, 0) {}
 
 ConstrainedRiccati::ConstrainedRiccati(int n, int nb, double dt,
@@ -157,12 +159,41 @@ StageSolveStatus ConstrainedRiccati::backwardStep(int i) {
   const double delta = options_.dual_regularization;
   internal::formStageQ(s, dt_, factors_[i + 1].P, factors_[i + 1].p, f.P, f.p, work_);
   StageSolveStatus status = StageSolveStatus::not_solved;
+  f.explicit_law = false;
   if (options_.factorization == StageFactorization::automatic)
-    status = internal::solveBySchurComplement(s, delta, work_, f.law);
-  if (status == StageSolveStatus::not_solved)
+    status = internal::solveBySchurComplement(s, delta, work_, f, /*form_law=*/i == 0);
+  if (status == StageSolveStatus::schur) return internal::updateValueFunctionBySchur(s, f);
+  if (status == StageSolveStatus::not_solved) {
     status = internal::solveByKktLu(s, delta, work_.lu[lu_index_[i]], work_, f.law);
+    f.explicit_law = !isFailure(status);
+  }
   if (isFailure(status)) return status;
   return internal::updateValueFunction(s, work_, f.law, f.P, f.p, status);
+}
+
+void ConstrainedRiccati::stageLaws(int i, const Eigen::VectorXd& x) {
+  const ConstrainedRiccatiFactor& f = factors_[i];
+  if (f.explicit_law) {
+    w_[i] = f.kw();
+    w_[i].noalias() += f.Kw() * x;
+    mu_[i] = f.kmu();
+    mu_[i].noalias() += f.Kmu() * x;
+    return;
+  }
+  // The Schur factors applied to x̃ = (x, 1): μ = M⁻ᵀ H x̃, w = L⁻ᵀ (Z x̃ - V μ).
+  const int nx = 2 * n_, m = f.m, c = f.c;
+  const auto Z = f.ZV.leftCols(nx + 1), V = f.ZV.rightCols(c);
+  auto w_x = work_.w_x.head(m);
+  w_x = Z.col(nx);
+  w_x.noalias() += Z.leftCols(nx) * x;
+  if (c > 0) {
+    auto mu_x = work_.mu_x.head(c);
+    mu_x = f.H.col(nx);
+    mu_x.noalias() += f.H.leftCols(nx) * x;
+    mu_[i].noalias() = f.Minv.transpose() * mu_x;
+    w_x.noalias() -= V * mu_[i];
+  }
+  w_[i].noalias() = f.Linv.transpose() * w_x;
 }
 
 void ConstrainedRiccati::forward(const Eigen::VectorXd& x0) {
@@ -173,10 +204,7 @@ void ConstrainedRiccati::forward(const Eigen::VectorXd& x0) {
     const ConstrainedRiccatiFactor& f = factors_[i];
     const ConstrainedLQStage& s = stages_[i];
     const Eigen::VectorXd& x = x_[i];
-    w_[i] = f.kw();
-    w_[i].noalias() += f.Kw() * x;
-    mu_[i] = f.kmu();
-    mu_[i].noalias() += f.Kmu() * x;
+    stageLaws(i, x);
     pi_[i] = f.p;
     pi_[i].noalias() += f.P * x;
     // x_{i+1} = A x + B w + b, written out: q' = A_qq x_q + A_qv x_v + b_q, v' = x_v + Δτ Δa + b_v.

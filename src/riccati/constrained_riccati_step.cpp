@@ -156,41 +156,44 @@ void formStageQ(const ConstrainedLQStage& s, double dt, const Eigen::MatrixXd& P
 }
 
 StageSolveStatus solveBySchurComplement(const ConstrainedLQStage& s, double delta,
-                                        ConstrainedRiccatiWorkspace& work, Eigen::MatrixXd& law) {
+                                        ConstrainedRiccatiWorkspace& work, ConstrainedRiccatiFactor& f,
+                                        bool form_law) {
   // With t = -[Q_wx q_w], r = -[D_x d] (work.rhs): Q_ww w + D_wᵀ μ = t, D_w w - δ μ = r. Eliminating w,
   // S μ = D_w Q_ww⁻¹ t - r with S = D_w Q_ww⁻¹ D_wᵀ + δI, then w = Q_ww⁻¹ (t - D_wᵀ μ). With Q_ww = L Lᵀ,
   // Z = L⁻¹ t and V = L⁻¹ D_wᵀ: S = VᵀV + δI (a rank-m update), D_w Q_ww⁻¹ t = Vᵀ Z, w = L⁻ᵀ (Z - V μ).
   // S is positive definite whenever Q_ww is and D_w has full row rank or δ > 0: no pivoting needed.
-  const int m = s.controlDimension(), c = s.c, cols = law.cols();
-  auto L = work.L.topLeftCorner(m, m), Linv = work.Linv.topLeftCorner(m, m);
+  const int m = s.controlDimension(), c = s.c, cols = f.H.cols();
+  auto L = work.L.topLeftCorner(m, m);
   L.triangularView<Lower>() = work.kkt.topLeftCorner(m, m);
   if (!choleskyInPlace(L, kSchurPivotRatio)) return StageSolveStatus::not_solved;
-  lowerTriangularInverse(L, Linv);
-  auto TD = work.TD.topLeftCorner(m, cols + c), ZV = work.ZV.topLeftCorner(m, cols + c);
+  lowerTriangularInverse(L, f.Linv);
+  auto TD = work.TD.topLeftCorner(m, cols + c);
   TD.leftCols(cols) = work.rhs.topLeftCorner(m, cols);
   TD.rightCols(c) = s.Dw.transpose();
-  ZV.noalias() = Linv * TD;
-  const auto Z = ZV.leftCols(cols), V = ZV.rightCols(c);
-  auto S = work.S.topLeftCorner(c, c), Sinv = work.Sinv.topLeftCorner(c, c);
+  f.ZV.noalias() = f.Linv * TD;
+  const auto Z = f.ZV.leftCols(cols), V = f.ZV.rightCols(c);
+  auto S = work.S.topLeftCorner(c, c);
   S.setZero();
   S.diagonal().setConstant(delta);
   // Without constraints (c = 0) V is an empty block, whose data Eigen sets to null, and Eigen's rank update
   // still forms references into it (UBSan: reference binding to null pointer). The update is a no-op then.
   if (c > 0) S.selfadjointView<Lower>().rankUpdate(V.transpose());
   if (!choleskyInPlace(S, kSingularPivotRatio)) return StageSolveStatus::singular;
-  lowerTriangularInverse(S, Sinv);
-  // [K_μ k_μ] = S⁻¹ (Vᵀ Z - r) = M⁻ᵀ M⁻¹ (Vᵀ Z - r), S = M Mᵀ (M in S's storage).
-  auto mu_rhs = work.mu_rhs.topLeftCorner(c, cols), mu_half = work.mu_half.topLeftCorner(c, cols);
+  lowerTriangularInverse(S, f.Minv);
+  // H = M⁻¹ (Vᵀ Z - r), S = M Mᵀ (M in S's storage): [K_μ k_μ] = M⁻ᵀ H.
+  auto mu_rhs = work.mu_rhs.topLeftCorner(c, cols);
   mu_rhs = -work.rhs.block(m, 0, c, cols);
   mu_rhs.noalias() += V.transpose() * Z;
-  mu_half.noalias() = Sinv * mu_rhs;
-  auto law_mu = law.bottomRows(c), law_w = law.topRows(m);
-  law_mu.noalias() = Sinv.transpose() * mu_half;
+  f.H.noalias() = f.Minv * mu_rhs;
+  f.explicit_law = form_law;
+  if (!form_law) return StageSolveStatus::schur;
+  auto law_mu = f.law.bottomRows(c), law_w = f.law.topRows(m);
+  law_mu.noalias() = f.Minv.transpose() * f.H;
   // [K_w k_w] = L⁻ᵀ (Z - V [K_μ k_μ]).
   auto w_rhs = work.w_rhs.topLeftCorner(m, cols);
   w_rhs = Z;
   w_rhs.noalias() -= V * law_mu;
-  law_w.noalias() = Linv.transpose() * w_rhs;
+  law_w.noalias() = f.Linv.transpose() * w_rhs;
   return StageSolveStatus::schur;
 }
 
@@ -227,6 +230,26 @@ StageSolveStatus updateValueFunction(const ConstrainedLQStage& s, const Constrai
   p.noalias() -= rhs_x.transpose() * law.col(nx);
   if (!P.allFinite() || !p.allFinite() || !law.allFinite()) return StageSolveStatus::not_finite;
   return status;
+}
+
+StageSolveStatus updateValueFunctionBySchur(const ConstrainedLQStage& s, ConstrainedRiccatiFactor& f) {
+  // P_i = Q_xx - rhs_xᵀ KKT⁻¹ rhs_x, and for the saddle-point matrix the quadratic form of (t, r) is
+  // tᵀ Q_ww⁻¹ t - (D_w Q_ww⁻¹ t - r)ᵀ S⁻¹ (D_w Q_ww⁻¹ t - r) = ZᵀZ - HᵀH: two symmetric rank updates on the
+  // factors, with no law needed. p_i likewise from the last column.
+  const int nx = 2 * s.n, c = s.c;
+  const auto Zx = f.ZV.leftCols(nx), Hx = f.H.leftCols(nx);
+  const auto z1 = f.ZV.col(nx), h1 = f.H.col(nx);
+  f.P.selfadjointView<Upper>().rankUpdate(Zx.transpose(), -1.0);
+  f.p.noalias() -= Zx.transpose() * z1;
+  if (c > 0) {  // (see solveBySchurComplement on empty blocks)
+    f.P.selfadjointView<Upper>().rankUpdate(Hx.transpose(), 1.0);
+    f.p.noalias() += Hx.transpose() * h1;
+  }
+  f.P.triangularView<StrictlyLower>() = f.P.transpose();
+  if (!f.P.allFinite() || !f.p.allFinite() || !f.ZV.allFinite() || !f.H.allFinite() ||
+      (f.explicit_law && !f.law.allFinite()))
+    return StageSolveStatus::not_finite;
+  return StageSolveStatus::schur;
 }
 
 }  // namespace kido::internal

@@ -18,10 +18,12 @@ namespace kido::internal {
 void formStageQ(const ConstrainedLQStage& s, double dt, const Eigen::MatrixXd& Pn, const Eigen::VectorXd& pn,
                 Eigen::MatrixXd& P, Eigen::VectorXd& p, ConstrainedRiccatiWorkspace& work);
 
-/// The laws by the Schur complement (Q_ww = L Lᵀ, S = D_w Q_ww⁻¹ D_wᵀ + δI = M Mᵀ). Returns not_solved if
-/// Q_ww is not positive definite or too ill-conditioned for this route (the caller then takes the LU).
+/// The Schur complement route (Q_ww = L Lᵀ, S = D_w Q_ww⁻¹ D_wᵀ + δI = M Mᵀ): the factors Linv, ZV, Minv, H
+/// into f, and with form_law the explicit laws into f.law. Returns not_solved if Q_ww is not positive
+/// definite or too ill-conditioned for this route (the caller then takes the LU).
 StageSolveStatus solveBySchurComplement(const ConstrainedLQStage& s, double delta,
-                                        ConstrainedRiccatiWorkspace& work, Eigen::MatrixXd& law);
+                                        ConstrainedRiccatiWorkspace& work, ConstrainedRiccatiFactor& f,
+                                        bool form_law);
 
 /// The laws by the LU (partial pivoting) of the whole stage KKT matrix, with lu sized for it.
 StageSolveStatus solveByKktLu(const ConstrainedLQStage& s, double delta,
@@ -33,5 +35,9 @@ StageSolveStatus solveByKktLu(const ConstrainedLQStage& s, double delta,
 StageSolveStatus updateValueFunction(const ConstrainedLQStage& s, const ConstrainedRiccatiWorkspace& work,
                                      const Eigen::MatrixXd& law, Eigen::MatrixXd& P, Eigen::VectorXd& p,
                                      StageSolveStatus status);
+
+/// P_i, p_i from Q_xx, q_x (already in f.P, f.p) and the Schur factors: P_i = Q_xx - ZᵀZ + HᵀH (x columns).
+/// Returns not_finite if P_i, p_i or a factor has a NaN or infinity, else schur.
+StageSolveStatus updateValueFunctionBySchur(const ConstrainedLQStage& s, ConstrainedRiccatiFactor& f);
 
 }  // namespace kido::internal

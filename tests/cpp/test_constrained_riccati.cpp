@@ -71,8 +71,12 @@ void checkAgainstDense(const Case& c, std::mt19937& rng) {
   for (int i = 0; i < lq.N(); ++i) r.stage(i).H.triangularView<Eigen::StrictlyLower>().setConstant(nan);
   r.terminal().H.triangularView<Eigen::StrictlyLower>().setConstant(nan);
   ASSERT_EQ(r.backward(), -1) << toString(r.factor(0).status);
-  for (int i = 0; i < lq.N(); ++i)
+  for (int i = 0; i < lq.N(); ++i) {
     EXPECT_EQ(r.factor(i).status, expectedRoute(c, lq.stages[i])) << "stage " << i;
+    // The laws are matrices only where needed (the feedback gain, the LU route); elsewhere the forward
+    // pass applies the Schur factors, and the comparison below checks it at every stage.
+    EXPECT_EQ(r.factor(i).explicit_law, i == 0 || r.factor(i).status == StageSolveStatus::kkt_lu) << i;
+  }
   r.forward(lq.x0);
 
   Matrix K;

@@ -25,7 +25,8 @@
 // Nothing is allocated after construction: Eigen's blocked kernels keep their packing buffers on the stack
 // while they stay under 128 KB (every product dimension below ~120; test_allocation runs n = 40 with
 // m + c = 94). The recursion is serial; each stage keeps what the forward pass needs (P_i, p_i and the
-// affine laws of w_i, μ_i), the rest of a step lives in one shared workspace.
+// affine laws of w_i, μ_i, as matrices or as the factors that give them), the rest of a step lives in one
+// shared workspace.
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -95,12 +96,23 @@ struct ConstrainedRiccatiOptions {
 };
 
 /// What the backward pass leaves for the forward pass at stage i (read-only for users).
+///
+/// The affine laws w = K_w x + k_w, μ = K_μ x + k_μ are formed explicitly (law) only where they are needed
+/// as matrices: at stage 0 (the MPC feedback gain) and on stages solved by the KKT LU. The other stages
+/// keep the Schur route's factors and the forward pass applies them to its x_i: forming K_w costs
+/// m²(2n + 1) + mc(2n + 1) + c²(2n + 1) multiply-adds per stage (65k of 162k on a quadruped, m = 30, c = 18),
+/// applying the factors to one x a few thousand.
 struct ConstrainedRiccatiFactor {
   ConstrainedRiccatiFactor(int n, int m, int c);
   int m, c;
   Eigen::MatrixXd P;    ///< 2n x 2n value-function Hessian (symmetric)
   Eigen::VectorXd p;    ///< 2n value-function gradient
-  Eigen::MatrixXd law;  ///< (m + c) x (2n + 1) = [K_w k_w; K_μ k_μ]: w = K_w x + k_w, μ = K_μ x + k_μ
+  Eigen::MatrixXd law;  ///< (m + c) x (2n + 1) = [K_w k_w; K_μ k_μ], valid where explicit_law
+  bool explicit_law = false;
+  /// The Schur route's factors (status schur): Linv = L⁻¹ with Q_ww = L Lᵀ (m x m, lower), ZV = L⁻¹ [t D_wᵀ]
+  /// = [Z V] (m x (2n + 1 + c), t = -[Q_wx q_w]), Minv = M⁻¹ with S = M Mᵀ (c x c, lower) and
+  /// H = M⁻¹ (Vᵀ Z - r) (c x (2n + 1), r = -[D_x d]). Then μ = M⁻ᵀ H x̃, w = L⁻ᵀ (Z x̃ - V μ), x̃ = (x, 1).
+  Eigen::MatrixXd Linv, ZV, Minv, H;
   StageSolveStatus status = StageSolveStatus::not_solved;
   auto Kw() const { return law.topLeftCorner(m, law.cols() - 1); }
   auto kw() const { return law.col(law.cols() - 1).head(m); }
@@ -111,15 +123,16 @@ struct ConstrainedRiccatiFactor {
 /// The shared workspace of one backward step, sized for the largest stage.
 struct ConstrainedRiccatiWorkspace {
   ConstrainedRiccatiWorkspace(int n, int max_m, int max_c, int max_kkt);
-  Eigen::MatrixXd T, Y, U;  ///< n x n: P_qq A_qq, P_qq A_qv + P_qv, P_vq A_qv + P_vv
-  Eigen::VectorXd c;        ///< 2n: P_{i+1} b_i + p_{i+1}
-  Eigen::MatrixXd kkt;      ///< [[Q_ww, D_wᵀ], [D_w, -δI]]
-  Eigen::MatrixXd rhs;      ///< -[Q_wx q_w; D_x d], (m + c) x (2n + 1)
-  Eigen::MatrixXd L, Linv;  ///< Cholesky factor of Q_ww and its inverse (m x m, lower)
-  Eigen::MatrixXd S, Sinv;  ///< Cholesky factor of the Schur complement and its inverse (c x c, lower)
-  Eigen::MatrixXd TD, ZV;   ///< [t D_wᵀ] and L⁻¹ [t D_wᵀ] = [Z V], m x (2n + 1 + c), t = -[Q_wx q_w]
-  Eigen::MatrixXd mu_rhs, mu_half;  ///< c x (2n + 1): Vᵀ Z - r and M⁻¹ (Vᵀ Z - r), S = M Mᵀ
-  Eigen::MatrixXd w_rhs;            ///< m x (2n + 1): Z - V [K_μ k_μ]
+  Eigen::MatrixXd T, Y, U;    ///< n x n: P_qq A_qq, P_qq A_qv + P_qv, P_vq A_qv + P_vv
+  Eigen::VectorXd c;          ///< 2n: P_{i+1} b_i + p_{i+1}
+  Eigen::MatrixXd kkt;        ///< [[Q_ww, D_wᵀ], [D_w, -δI]]
+  Eigen::MatrixXd rhs;        ///< -[Q_wx q_w; D_x d], (m + c) x (2n + 1)
+  Eigen::MatrixXd L;          ///< Cholesky factor of Q_ww (m x m, lower; its inverse goes to the factor)
+  Eigen::MatrixXd S;          ///< Cholesky factor M of the Schur complement (c x c, lower)
+  Eigen::MatrixXd TD;         ///< [t D_wᵀ], m x (2n + 1 + c), t = -[Q_wx q_w]
+  Eigen::MatrixXd mu_rhs;     ///< c x (2n + 1): Vᵀ Z - r
+  Eigen::MatrixXd w_rhs;      ///< m x (2n + 1): Z - V [K_μ k_μ] (stage 0)
+  Eigen::VectorXd w_x, mu_x;  ///< max m, max c: the forward pass's Z x̃ - V μ and H x̃
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu;  ///< one per distinct stage KKT size
   std::vector<char> visited;                             ///< permutation parity scratch
 };
@@ -157,6 +170,7 @@ class ConstrainedRiccati {
 
  private:
   StageSolveStatus backwardStep(int i);
+  void stageLaws(int i, const Eigen::VectorXd& x);  // w_i, μ_i at x_i (explicit law or Schur factors)
   void checkSizes() const;
   int n_, nb_;
   double dt_;
