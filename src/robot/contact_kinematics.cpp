@@ -70,7 +70,7 @@ void contactResidual(const Robot& robot, RobotData& data, const ContactSet& cont
 
 void contactResidualDerivatives(const Robot& robot, RobotData& data, const ContactSet& contacts,
                                 const BaumgarteGains& gains, const ConstVectorRef& q, const ConstVectorRef& v,
-                                const ConstVectorRef& a, VectorRef r, MatrixRef dr) {
+                                const ConstVectorRef& a, VectorRef r, MatrixRef dr, bool kinematics_ready) {
   contacts.checkRobot(robot, "contactResidualDerivatives");
   checkRows(contacts, r.size(), "contactResidualDerivatives");
   checkRows(contacts, dr.rows(), "contactResidualDerivatives");
@@ -80,7 +80,7 @@ void contactResidualDerivatives(const Robot& robot, RobotData& data, const Conta
   auto& d = data.pin;
   auto& w = data.contact;
   // Also leaves data.v, data.a (LOCAL) and data.oMi at (q, v, a), as forwardKinematics would.
-  pinocchio::computeForwardKinematicsDerivatives(model, d, q, v, a);
+  if (!kinematics_ready) pinocchio::computeForwardKinematicsDerivatives(model, d, q, v, a);
   const double kp = gains.k_p, kv = gains.k_v;
   for (int k = 0; k < contacts.size(); ++k) {
     const auto& c = contacts[k];

@@ -67,7 +67,7 @@ void evaluateContactStage(const Problem& problem, int i, const Solution& s, Robo
     for (int k = 0; k < static_cast<int>(active.size()); ++k)
       c.contacts.setReference(k, problem.contacts().contact(active[k]).reference);
     contactResidualDerivatives(robot, robot_data, c.contacts, gains, q, v, a, c.equality.tail(nf),
-                               c.baumgarte_jacobian);
+                               c.baumgarte_jacobian, /*kinematics_ready=*/true);  // by the ID derivatives
   }
 
   const StagePoint y{q, v, a, u, f, problem.contacts().forceOffsets(i)};

@@ -210,6 +210,29 @@ TEST(ContactResidual, DerivativesMatchFiniteDifferences) {
   }
 }
 
+// The solver's contact stages skip the kinematics pass, taking it from the ID derivatives at the same point:
+// the same residual and Jacobian to round-off.
+TEST(ContactResidual, DerivativesAfterInverseDynamicsDerivativesNeedNoKinematicsPass) {
+  for (const auto& tc : contactCases()) {
+    const Robot& robot = *tc.robot;
+    const int n = robot.nv(), nf = static_cast<int>(ContactSet(robot, tc.contacts).dimension());
+    Rng rng(16);
+    const ContactSet contacts = makeContacts(robot, tc.contacts, rng);
+    SCOPED_TRACE(tc.label);
+    const State s = randomState(robot, contacts, rng);
+    kido::RobotData alone = robot.createData(), after_id = robot.createData();
+    Vector r = Vector::Zero(nf), r_after = Vector::Zero(nf);
+    Matrix dr = Matrix::Zero(nf, 3 * n), dr_after = Matrix::Zero(nf, 3 * n);
+    Matrix dID = Matrix::Zero(n, 3 * n + nf);
+    kido::contactResidualDerivatives(robot, alone, contacts, kGains, s.q, s.v, s.a, r, dr);
+    kido::inverseDynamicsDerivatives(robot, after_id, contacts, s.q, s.v, s.a, s.f, dID);
+    kido::contactResidualDerivatives(robot, after_id, contacts, kGains, s.q, s.v, s.a, r_after, dr_after,
+                                     true);
+    EXPECT_MATRIX_NEAR(r_after, r, 1e-12 * (1 + r.norm()));
+    EXPECT_MATRIX_NEAR(dr_after, dr, 1e-12 * (1 + dr.norm()));
+  }
+}
+
 // Rigid contacts: M a - J_cᵀ f = τ - h and J_c a = -(J̇ v + k_v J v + k_p err), the KKT system of
 // pinocchio's contact dynamics, solved densely here from pinocchio's M, h, J_c and drift.
 TEST(ContactDynamics, KktSolutionSatisfiesInverseDynamicsAndBaumgarte) {
@@ -296,21 +319,12 @@ TEST(ContactSet, LayoutAndRefusals) {
   EXPECT_EQ(mixed.dimension(), 9);
   EXPECT_EQ(mixed[1].offset, 6);
   EXPECT_TRUE(mixed.hasPoint3D());
-  EXPECT_TRUE(throwsInvalidArgument(
-      [&] {
-        ContactSet(robot, {{"left_sole_lnk", ContactType::Surface6D}});
-      },
-      "unknown frame 'left_sole_lnk'"));
-  EXPECT_TRUE(throwsInvalidArgument(
-      [&] {
-        ContactSet(*anymal(), {{"LF_FOT", ContactType::Point3D}});
-      },
-      "did you mean 'LF_FOOT'"));
-  EXPECT_TRUE(throwsInvalidArgument(
-      [&] {
-        ContactSet(robot, {{"universe", ContactType::Point3D}});
-      },
-      "fixed to the universe"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { ContactSet(robot, {{"left_sole_lnk", ContactType::Surface6D}}); },
+                                    "unknown frame 'left_sole_lnk'"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { ContactSet(*anymal(), {{"LF_FOT", ContactType::Point3D}}); },
+                                    "did you mean 'LF_FOOT'"));
+  EXPECT_TRUE(throwsInvalidArgument([&] { ContactSet(robot, {{"universe", ContactType::Point3D}}); },
+                                    "fixed to the universe"));
   EXPECT_TRUE(throwsInvalidArgument(
       [&] {
         ContactSet(robot,

@@ -46,9 +46,13 @@ void contactResidual(const Robot& robot, RobotData& data, const ContactSet& cont
                      const ConstVectorRef& a, VectorRef r);
 
 /// The residual into r and [r_q, r_v, r_a] into dr (nf x 3 nv; every entry written), r_a = J_c.
+/// kinematics_ready: data already holds the first-order kinematics at this (q, v, a), as
+/// inverseDynamicsDerivatives at the same q, v, a leaves them (pinocchio's RNEA derivatives compute oMi,
+/// v, a, J, dJ, ov and oa exactly as computeForwardKinematicsDerivatives does): that pass is skipped.
 void contactResidualDerivatives(const Robot& robot, RobotData& data, const ContactSet& contacts,
                                 const BaumgarteGains& gains, const ConstVectorRef& q, const ConstVectorRef& v,
-                                const ConstVectorRef& a, VectorRef r, MatrixRef dr);
+                                const ConstVectorRef& a, VectorRef r, MatrixRef dr,
+                                bool kinematics_ready = false);
 
 /// The stacked contact Jacobian J_c (nf x nv; contact k's rows in its force frame), after
 /// robot.computeKinematicsAndJacobians(data, q). J_cᵀ f is the generalised force of the contact forces.
