@@ -72,6 +72,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+import suite_cli
+
 ROBOTS = ("iiwa", "panda")
 KINDS = (
     "reach",
@@ -946,28 +948,12 @@ def summarise(runs, out=None):
 def main(argv=None):
     global IIWA_URDF_PATH
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--instances", type=int, default=100)
-    parser.add_argument("--seed", type=int, default=0, help="first seed (instances are seed, seed+1, ...)")
-    parser.add_argument("--json", help="write every instance, its result and its checks here")
-    parser.add_argument("--quiet", action="store_true", help="no per-instance progress lines")
-    parser.add_argument(
-        "--barrier-update", choices=("monotone", "adaptive"), help="kido's barrier strategy (default: kido's)"
-    )
-    parser.add_argument(
-        "--line-search-method", choices=("merit", "filter"), help="kido's line search (default: kido's)"
-    )
+    suite_cli.add_suite_arguments(parser, "write every instance, its result and its checks here")
     parser.add_argument("--iiwa-urdf", help="a URDF for 'iiwa' instead of the built-in IIWA14 model")
     args = parser.parse_args(argv)
     IIWA_URDF_PATH = args.iiwa_urdf
     seeds = range(args.seed, args.seed + args.instances)
-    options = {
-        key: value
-        for key, value in (
-            ("barrier_update", args.barrier_update),
-            ("line_search_method", args.line_search_method),
-        )
-        if value
-    } or None
+    options = suite_cli.kido_options(args)
     start = time.perf_counter()
     runs = run_suite(seeds, options, progress=None if args.quiet else sys.stdout)
     table = summarise(runs)

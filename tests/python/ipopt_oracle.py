@@ -38,6 +38,8 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+import suite_cli
+
 GRAVITY = (0.0, 0.0, -9.81)  # pinocchio's default, which its URDF parser keeps
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1144,20 +1146,11 @@ def run_suite(seeds, kido_options=None, progress=None, diagnose_failures=True, i
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--instances", type=int, default=100)
-    parser.add_argument("--seed", type=int, default=0, help="first seed (instances are seed, seed+1, ...)")
-    parser.add_argument("--json", help="write every instance, both results and the class here")
-    parser.add_argument("--quiet", action="store_true", help="no per-instance progress lines")
+    suite_cli.add_suite_arguments(parser, "write every instance, both results and the class here")
     parser.add_argument(
         "--no-diagnose",
         action="store_true",
         help="skip re-solving kido's failures (Ipopt from kido's iterate, kido with 3000 iterations)",
-    )
-    parser.add_argument(
-        "--barrier-update", choices=("monotone", "adaptive"), help="kido's barrier strategy (default: kido's)"
-    )
-    parser.add_argument(
-        "--line-search-method", choices=("merit", "filter"), help="kido's line search (default: kido's)"
     )
     parser.add_argument(
         "--kind", choices=sorted(set(KIND_BY_DIGIT.values())), help="only the seeds of this kind (seed %% 10)"
@@ -1186,14 +1179,7 @@ def main(argv=None):
             except ValueError:
                 pass
     start = time.perf_counter()
-    options = {
-        key: value
-        for key, value in (
-            ("barrier_update", args.barrier_update),
-            ("line_search_method", args.line_search_method),
-        )
-        if value
-    } or None
+    options = suite_cli.kido_options(args)
     comparisons = run_suite(
         seeds,
         options,
