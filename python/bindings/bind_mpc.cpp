@@ -9,6 +9,7 @@
 
 #include <sstream>
 
+#include "conversions.hpp"
 #include "kido/mpc/mpc.hpp"
 #include "solver_result.hpp"
 
@@ -18,6 +19,10 @@ using namespace nb::literals;
 namespace kido::python {
 
 namespace {
+
+const Choices<WarmStart, 3> kWarmStarts = {{"whole_stages", WarmStart::WholeStages},
+                                           {"interpolate", WarmStart::Interpolate},
+                                           {"none", WarmStart::None}};
 
 // A schedule as a list of (time, q) pairs, or a callable t -> q (called for every stage at every update).
 void setSchedule(MPC& mpc, nb::object schedule) {
@@ -56,21 +61,9 @@ void bindMpc(nb::module_& m) {
       .def_rw("threads", &MPCOptions::threads, "OpenMP threads of the solver.")
       .def_prop_rw(
           "warm_start",
-          [](const MPCOptions& o) {
-            return std::string(o.warm_start == WarmStart::WholeStages   ? "whole_stages"
-                               : o.warm_start == WarmStart::Interpolate ? "interpolate"
-                                                                        : "none");
-          },
+          [](const MPCOptions& o) { return std::string(choiceName(o.warm_start, kWarmStarts)); },
           [](MPCOptions& o, const std::string& v) {
-            if (v == "whole_stages")
-              o.warm_start = WarmStart::WholeStages;
-            else if (v == "interpolate")
-              o.warm_start = WarmStart::Interpolate;
-            else if (v == "none")
-              o.warm_start = WarmStart::None;
-            else
-              throw std::invalid_argument(
-                  "kido.MPCOptions.warm_start: 'whole_stages', 'interpolate' or 'none', got '" + v + "'");
+            o.warm_start = parseChoice(v, kWarmStarts, "kido.MPCOptions.warm_start");
           },
           "How update() moves the previous solution: 'none' (default: as it is; the Newton step absorbs\n"
           "the new initial state exactly), 'whole_stages' (by whole stages once that much time has elapsed)\n"

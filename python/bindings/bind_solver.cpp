@@ -8,6 +8,7 @@
 
 #include <sstream>
 
+#include "conversions.hpp"
 #include "solver_result.hpp"
 
 namespace nb = nanobind;
@@ -40,6 +41,12 @@ PyResult makeResult(const Solver& solver, SolverResult r) {
 }
 
 namespace {
+
+const Choices<BarrierUpdate, 3> kBarrierUpdates = {{"monotone", BarrierUpdate::Monotone},
+                                                   {"fixed", BarrierUpdate::Fixed},
+                                                   {"adaptive", BarrierUpdate::Adaptive}};
+const Choices<LineSearchMethod, 2> kLineSearchMethods = {{"merit", LineSearchMethod::Merit},
+                                                         {"filter", LineSearchMethod::Filter}};
 
 std::vector<Vector> unstack(const RowMatrix& M, Eigen::Index rows, Eigen::Index cols, const char* name) {
   if (M.rows() != rows || M.cols() != cols) {
@@ -131,32 +138,22 @@ void bindSolver(nb::module_& m) {
       .def_rw("slow_contraction", &SolverOptions::slow_contraction)
       .def_prop_rw(
           "line_search_method",
-          [](const SolverOptions& o) { return std::string(toString(o.line_search_method)); },
+          [](const SolverOptions& o) {
+            return std::string(choiceName(o.line_search_method, kLineSearchMethods));
+          },
           [](SolverOptions& o, const std::string& v) {
-            if (v == "merit")
-              o.line_search_method = LineSearchMethod::Merit;
-            else if (v == "filter")
-              o.line_search_method = LineSearchMethod::Filter;
-            else
-              throw std::invalid_argument(
-                  "kido.SolverOptions.line_search_method: 'merit' or 'filter', got '" + v + "'");
+            o.line_search_method =
+                parseChoice(v, kLineSearchMethods, "kido.SolverOptions.line_search_method");
           },
           "'merit' (Armijo on the l1 merit J + barrier + rho |c|_1) or 'filter' (Waechter & Biegler's "
           "filter,\n"
           "as in Ipopt: accepts full Newton steps that a merit with a large rho cuts short near curved\n"
           "constraints).")
       .def_prop_rw(
-          "barrier_update", [](const SolverOptions& o) { return std::string(toString(o.barrier_update)); },
+          "barrier_update",
+          [](const SolverOptions& o) { return std::string(choiceName(o.barrier_update, kBarrierUpdates)); },
           [](SolverOptions& o, const std::string& v) {
-            if (v == "monotone")
-              o.barrier_update = BarrierUpdate::Monotone;
-            else if (v == "fixed")
-              o.barrier_update = BarrierUpdate::Fixed;
-            else if (v == "adaptive")
-              o.barrier_update = BarrierUpdate::Adaptive;
-            else
-              throw std::invalid_argument(
-                  "kido.SolverOptions.barrier_update: 'monotone', 'fixed' or 'adaptive', got '" + v + "'");
+            o.barrier_update = parseChoice(v, kBarrierUpdates, "kido.SolverOptions.barrier_update");
           },
           "'monotone' (Fiacco–McCormick, default), 'fixed' (ε = barrier_init, e.g. MPC) or 'adaptive'\n"
           "(Mehrotra's probing at every iteration: one more Riccati solve per iteration).")

@@ -9,6 +9,7 @@
 #include <pinocchio/spatial/se3.hpp>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "kido/robot/robot.hpp"
 
@@ -52,6 +53,28 @@ inline Vector optionalVector(const std::optional<Vector>& v, const char* what) {
     throw std::invalid_argument(std::string(what) +
                                 ": got an empty array (size 0); pass None (or omit it) for the default");
   return v ? *v : Vector();
+}
+
+/// An enum option spelled as one of a few names in Python: its {name, value} pairs.
+template <typename E, std::size_t K>
+using Choices = std::pair<const char*, E>[K];
+
+template <typename E, std::size_t K>
+const char* choiceName(E value, const Choices<E, K>& choices) {
+  for (const auto& [name, e] : choices)
+    if (e == value) return name;
+  return "unknown";
+}
+
+/// The value named v, or std::invalid_argument (ValueError) "<what>: 'a', 'b' or 'c', got 'v'".
+template <typename E, std::size_t K>
+E parseChoice(const std::string& v, const Choices<E, K>& choices, const char* what) {
+  std::string names;
+  for (std::size_t k = 0; k < K; ++k) {
+    if (v == choices[k].first) return choices[k].second;
+    names += std::string(k == 0 ? "" : k + 1 == K ? " or " : ", ") + "'" + choices[k].first + "'";
+  }
+  throw std::invalid_argument(std::string(what) + ": " + names + ", got '" + v + "'");
 }
 
 }  // namespace kido::python
