@@ -83,7 +83,6 @@ ConstrainedRiccatiWorkspace::ConstrainedRiccatiWorkspace(int n, int max_m, int m
       rhs(Eigen::MatrixXd::Zero(max_kkt, 2 * n + 1)),
       L(Eigen::MatrixXd::Zero(max_m, max_m)),
       S(Eigen::MatrixXd::Zero(max_c, max_c)),
-      TD(Eigen::MatrixXd::Zero(max_m, 2 * n + 1 + max_c)),
       mu_rhs(Eigen::MatrixXd::Zero(max_c, 2 * n + 1)),
       w_rhs(Eigen::MatrixXd::Zero(max_m, 2 * n + 1)),
       w_x(Eigen::VectorXd::Zero(max_m)),

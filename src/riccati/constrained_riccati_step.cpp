@@ -167,10 +167,8 @@ StageSolveStatus solveBySchurComplement(const ConstrainedLQStage& s, double delt
   L.triangularView<Lower>() = work.kkt.topLeftCorner(m, m);
   if (!choleskyInPlace(L, kSchurPivotRatio)) return StageSolveStatus::not_solved;
   lowerTriangularInverse(L, f.Linv);
-  auto TD = work.TD.topLeftCorner(m, cols + c);
-  TD.leftCols(cols) = work.rhs.topLeftCorner(m, cols);
-  TD.rightCols(c) = s.Dw.transpose();
-  f.ZV.noalias() = f.Linv * TD;
+  f.ZV.leftCols(cols).noalias() = f.Linv * work.rhs.topLeftCorner(m, cols);
+  if (c > 0) f.ZV.rightCols(c).noalias() = f.Linv * s.Dw.transpose();
   const auto Z = f.ZV.leftCols(cols), V = f.ZV.rightCols(c);
   auto S = work.S.topLeftCorner(c, c);
   S.setZero();

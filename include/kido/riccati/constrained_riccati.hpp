@@ -129,7 +129,6 @@ struct ConstrainedRiccatiWorkspace {
   Eigen::MatrixXd rhs;        ///< -[Q_wx q_w; D_x d], (m + c) x (2n + 1)
   Eigen::MatrixXd L;          ///< Cholesky factor of Q_ww (m x m, lower; its inverse goes to the factor)
   Eigen::MatrixXd S;          ///< Cholesky factor M of the Schur complement (c x c, lower)
-  Eigen::MatrixXd TD;         ///< [t D_wᵀ], m x (2n + 1 + c), t = -[Q_wx q_w]
   Eigen::MatrixXd mu_rhs;     ///< c x (2n + 1): Vᵀ Z - r
   Eigen::MatrixXd w_rhs;      ///< m x (2n + 1): Z - V [K_μ k_μ] (stage 0)
   Eigen::VectorXd w_x, mu_x;  ///< max m, max c: the forward pass's Z x̃ - V μ and H x̃
