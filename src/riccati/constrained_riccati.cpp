@@ -158,14 +158,16 @@ StageSolveStatus ConstrainedRiccati::backwardStep(int i) {
   const double delta = options_.dual_regularization;
   internal::formStageQ(s, dt_, factors_[i + 1].P, factors_[i + 1].p, f.P, f.p, work_);
   StageSolveStatus status = StageSolveStatus::not_solved;
-  f.explicit_law = false;
+  const bool feedback_stage = i == 0;  // its K_w is the MPC's feedback gain
   if (options_.factorization == StageFactorization::automatic)
-    status = internal::solveBySchurComplement(s, delta, work_, f, /*form_law=*/i == 0);
-  if (status == StageSolveStatus::schur) return internal::updateValueFunctionBySchur(s, f);
-  if (status == StageSolveStatus::not_solved) {
-    status = internal::solveByKktLu(s, delta, work_.lu[lu_index_[i]], work_, f.law);
-    f.explicit_law = !isFailure(status);
+    status = internal::solveBySchurComplement(s, delta, work_, f, /*form_law=*/feedback_stage);
+  if (status == StageSolveStatus::schur) {
+    f.explicit_law = feedback_stage;
+    return internal::updateValueFunctionBySchur(s, f);
   }
+  if (status == StageSolveStatus::not_solved)
+    status = internal::solveByKktLu(s, delta, work_.lu[lu_index_[i]], work_, f.law);
+  f.explicit_law = status == StageSolveStatus::kkt_lu;
   if (isFailure(status)) return status;
   return internal::updateValueFunction(s, work_, f.law, f.P, f.p, status);
 }

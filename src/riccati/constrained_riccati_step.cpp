@@ -183,7 +183,6 @@ StageSolveStatus solveBySchurComplement(const ConstrainedLQStage& s, double delt
   mu_rhs = -work.rhs.block(m, 0, c, cols);
   mu_rhs.noalias() += V.transpose() * Z;
   f.H.noalias() = f.Minv * mu_rhs;
-  f.explicit_law = form_law;
   if (!form_law) return StageSolveStatus::schur;
   auto law_mu = f.law.bottomRows(c), law_w = f.law.topRows(m);
   law_mu.noalias() = f.Minv.transpose() * f.H;

@@ -26,12 +26,12 @@ void Solver::resetFilter() {
   theta_min_ = kFilterThetaMin * scale;
 }
 
-bool Solver::filterAccepts(double theta, double phi, double alpha, double slope, bool& objective_step) const {
-  // (θ, φ) of the trial against the iterate's (filter_theta_, filter_phi_). Where θ is small and the
-  // direction promises enough decrease of φ (the switching condition) the step must decrease φ (Armijo):
-  // an "objective step", which does not augment the filter. Elsewhere it must reduce θ or φ by a margin.
+bool Solver::filterAccepts(double theta, double phi, double theta0, double phi0, double alpha, double slope,
+                           bool& objective_step) const {
+  // (θ, φ) of the trial against the iterate's (θ0, φ0). Where θ is small and the direction promises enough
+  // decrease of φ (the switching condition) the step must decrease φ (Armijo): an "objective step", which
+  // does not augment the filter. Elsewhere it must reduce θ or φ by a margin.
   if (!(theta <= theta_max_) || filter_.dominates(theta, phi)) return false;
-  const double theta0 = filter_theta_, phi0 = filter_phi_;
   const bool switching =
       slope < 0 && alpha * std::pow(-slope, kFilterSPhi) > kFilterDelta * std::pow(theta0, kFilterSTheta);
   const bool armijo = phi <= phi0 + options_.armijo * alpha * slope;
@@ -63,9 +63,9 @@ double Solver::meritDirectionalDerivative(double rho) const {
   return slope - rho * constraint_l1_;
 }
 
-double Solver::lineSearch(double& rho) {
-  // l1 exact-penalty merit with Armijo backtracking: a penalty above the largest new multiplier makes
-  // the Newton direction a descent direction of the merit (Nocedal & Wright, Thm. 18.2).
+double Solver::meritPenalty(double rho) const {
+  // A penalty above the largest new multiplier makes the Newton direction a descent direction of the l1
+  // merit (Nocedal & Wright, Thm. 18.2); it never decreases within a phase.
   const int N = problem_->numStages();
   double max_multiplier = 0;
   for (int i = 0; i <= N; ++i) {
@@ -78,13 +78,17 @@ double Solver::lineSearch(double& rho) {
       max_multiplier =
           std::max(max_multiplier, (solution_.nu[i] + direction_.dnu[i]).lpNorm<Eigen::Infinity>());
   }
-  rho = std::max(rho, 1.1 * max_multiplier + 1e-6);
+  return std::max(rho, 1.1 * max_multiplier + 1e-6);
+}
+
+double Solver::lineSearch(double& rho) {
+  // Backtracking from the fraction-to-boundary step, accepted by the filter against the iterate's θ0 = |c|_1
+  // and φ0 = J + barrier, or by Armijo on the l1 merit φ0 + ρ θ0.
   const bool filter = options_.line_search_method == LineSearchMethod::Filter;
-  const double phi0 = filter ? cost_ + barrier_cost_ : merit(rho);
+  if (!filter) rho = meritPenalty(rho);
+  const double theta0 = constraint_l1_, phi0 = filter ? cost_ + barrier_cost_ : merit(rho);
   const double slope = meritDirectionalDerivative(filter ? 0.0 : rho);
   const double kkt0 = barrier_kkt_error_;
-  filter_theta_ = constraint_l1_;
-  filter_phi_ = cost_ + barrier_cost_;
   // Near the solution the merit decrease falls below round-off; a step that reduces the KKT error itself
   // is then accepted too (the second criterion of a filter on (merit, KKT error)).
   const double roundoff = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + std::abs(phi0));
@@ -104,8 +108,8 @@ double Solver::lineSearch(double& rho) {
     if (!finite) describeNonFinite("a trial step");
     bool accepted = !options_.line_search, objective_step = true;
     if (filter && !accepted) {
-      accepted =
-          filterAccepts(constraint_l1_, cost_ + barrier_cost_ - roundoff, alpha, slope, objective_step);
+      accepted = filterAccepts(constraint_l1_, cost_ + barrier_cost_ - roundoff, theta0, phi0, alpha, slope,
+                               objective_step);
     } else if (!accepted) {
       const bool armijo = merit(rho) <= phi0 + options_.armijo * alpha * std::min(slope, 0.0) + roundoff;
       const bool kkt_decrease = barrier_kkt_error_ <= (1.0 - options_.armijo * alpha) * kkt0;
@@ -114,7 +118,7 @@ double Solver::lineSearch(double& rho) {
     if (finite && accepted) {
       // An iterate reached by a step that did not (have to) decrease φ joins the filter (Ipopt's rule).
       if (filter && !objective_step)
-        filter_.add((1 - kFilterGammaTheta) * filter_theta_, filter_phi_ - kFilterGammaPhi * filter_theta_);
+        filter_.add((1 - kFilterGammaTheta) * theta0, phi0 - kFilterGammaPhi * theta0);
       std::swap(solution_, trial_);
       if (!restoration_ && safeguardDuals()) evaluateAt(solution_, exact_hessian_active_);
       return alpha;

@@ -220,7 +220,9 @@ class Solver {
   double merit(double rho) const;
   double meritDirectionalDerivative(double rho) const;
   double lineSearch(double& rho);
-  bool filterAccepts(double theta, double phi, double alpha, double slope, bool& objective_step) const;
+  double meritPenalty(double rho) const;  // ρ raised above the direction's largest multiplier
+  bool filterAccepts(double theta, double phi, double theta0, double phi0, double alpha, double slope,
+                     bool& objective_step) const;
   void resetFilter();
 
   std::shared_ptr<const Problem> problem_;
@@ -250,9 +252,9 @@ class Solver {
   RestorationTerms restoration_terms_;  // its objective (reference: restoration_reference_)
   Solution restoration_reference_;      // y_R, the iterate where the phase started
   double restoration_entry_infeasibility_ = 0, main_barrier_ = 0;
-  // Filter line search: the filter, θ and φ at the current iterate, θ's bounds θ_min, θ_max.
+  // Filter line search: the filter and θ's bounds θ_min, θ_max (from θ where the filter was reset).
   Filter filter_;
-  double filter_theta_ = 0, filter_phi_ = 0, theta_min_ = 0, theta_max_ = 0;
+  double theta_min_ = 0, theta_max_ = 0;
   double kkt_error_ = 0, primal_residual_ = 0, dual_residual_ = 0, cost_ = 0, constraint_l1_ = 0;
   std::string reason_;
 };
