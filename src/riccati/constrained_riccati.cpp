@@ -72,7 +72,7 @@ ConstrainedRiccatiFactor::ConstrainedRiccatiFactor(int n, int m_, int c_)
       Linv(Eigen::MatrixXd::Zero(m_, m_)),
       ZV(Eigen::MatrixXd::Zero(m_, 2 * n + 1 + c_)),
       Minv(Eigen::MatrixXd::Zero(c_, c_)),
-      H(Eigen::MatrixXd::Zero(c_, 2 * n + 1)) {}
+      Y(Eigen::MatrixXd::Zero(c_, 2 * n + 1)) {}
 
 ConstrainedRiccatiWorkspace::ConstrainedRiccatiWorkspace(int n, int max_m, int max_c, int max_kkt)
     : T(Eigen::MatrixXd::Zero(n, n)),
@@ -181,7 +181,7 @@ void ConstrainedRiccati::stageLaws(int i, const Eigen::VectorXd& x) {
     mu_[i].noalias() += f.Kmu() * x;
     return;
   }
-  // The Schur factors applied to x̃ = (x, 1): μ = M⁻ᵀ H x̃, w = L⁻ᵀ (Z x̃ - V μ).
+  // The Schur factors applied to x̃ = (x, 1): μ = M⁻ᵀ Y x̃, w = L⁻ᵀ (Z x̃ - V μ).
   const int nx = 2 * n_, m = f.m, c = f.c;
   const auto Z = f.ZV.leftCols(nx + 1), V = f.ZV.rightCols(c);
   auto w_x = work_.w_x.head(m);
@@ -189,8 +189,8 @@ void ConstrainedRiccati::stageLaws(int i, const Eigen::VectorXd& x) {
   w_x.noalias() += Z.leftCols(nx) * x;
   if (c > 0) {
     auto mu_x = work_.mu_x.head(c);
-    mu_x = f.H.col(nx);
-    mu_x.noalias() += f.H.leftCols(nx) * x;
+    mu_x = f.Y.col(nx);
+    mu_x.noalias() += f.Y.leftCols(nx) * x;
     mu_[i].noalias() = f.Minv.transpose() * mu_x;
     w_x.noalias() -= V * mu_[i];
   }

@@ -162,7 +162,7 @@ StageSolveStatus solveBySchurComplement(const ConstrainedLQStage& s, double delt
   // S μ = D_w Q_ww⁻¹ t - r with S = D_w Q_ww⁻¹ D_wᵀ + δI, then w = Q_ww⁻¹ (t - D_wᵀ μ). With Q_ww = L Lᵀ,
   // Z = L⁻¹ t and V = L⁻¹ D_wᵀ: S = VᵀV + δI (a rank-m update), D_w Q_ww⁻¹ t = Vᵀ Z, w = L⁻ᵀ (Z - V μ).
   // S is positive definite whenever Q_ww is and D_w has full row rank or δ > 0: no pivoting needed.
-  const int m = s.controlDimension(), c = s.c, cols = f.H.cols();
+  const int m = s.controlDimension(), c = s.c, cols = f.Y.cols();
   auto L = work.L.topLeftCorner(m, m);
   L.triangularView<Lower>() = work.kkt.topLeftCorner(m, m);
   if (!choleskyInPlace(L, kSchurPivotRatio)) return StageSolveStatus::not_solved;
@@ -178,14 +178,14 @@ StageSolveStatus solveBySchurComplement(const ConstrainedLQStage& s, double delt
   if (c > 0) S.selfadjointView<Lower>().rankUpdate(V.transpose());
   if (!choleskyInPlace(S, kSingularPivotRatio)) return StageSolveStatus::singular;
   lowerTriangularInverse(S, f.Minv);
-  // H = M⁻¹ (Vᵀ Z - r), S = M Mᵀ (M in S's storage): [K_μ k_μ] = M⁻ᵀ H.
+  // Y = M⁻¹ (Vᵀ Z - r), S = M Mᵀ (M in S's storage): [K_μ k_μ] = M⁻ᵀ Y.
   auto mu_rhs = work.mu_rhs.topLeftCorner(c, cols);
   mu_rhs = -work.rhs.block(m, 0, c, cols);
   mu_rhs.noalias() += V.transpose() * Z;
-  f.H.noalias() = f.Minv * mu_rhs;
+  f.Y.noalias() = f.Minv * mu_rhs;
   if (!form_law) return StageSolveStatus::schur;
   auto law_mu = f.law.bottomRows(c), law_w = f.law.topRows(m);
-  law_mu.noalias() = f.Minv.transpose() * f.H;
+  law_mu.noalias() = f.Minv.transpose() * f.Y;
   // [K_w k_w] = L⁻ᵀ (Z - V [K_μ k_μ]).
   auto w_rhs = work.w_rhs.topLeftCorner(m, cols);
   w_rhs = Z;
@@ -231,19 +231,19 @@ StageSolveStatus updateValueFunction(const ConstrainedLQStage& s, const Constrai
 
 StageSolveStatus updateValueFunctionBySchur(const ConstrainedLQStage& s, ConstrainedRiccatiFactor& f) {
   // P_i = Q_xx - rhs_xᵀ KKT⁻¹ rhs_x, and for the saddle-point matrix the quadratic form of (t, r) is
-  // tᵀ Q_ww⁻¹ t - (D_w Q_ww⁻¹ t - r)ᵀ S⁻¹ (D_w Q_ww⁻¹ t - r) = ZᵀZ - HᵀH: two symmetric rank updates on the
+  // tᵀ Q_ww⁻¹ t - (D_w Q_ww⁻¹ t - r)ᵀ S⁻¹ (D_w Q_ww⁻¹ t - r) = ZᵀZ - YᵀY: two symmetric rank updates on the
   // factors, with no law needed. p_i likewise from the last column.
   const int nx = 2 * s.n, c = s.c;
-  const auto Zx = f.ZV.leftCols(nx), Hx = f.H.leftCols(nx);
-  const auto z1 = f.ZV.col(nx), h1 = f.H.col(nx);
+  const auto Zx = f.ZV.leftCols(nx), Yx = f.Y.leftCols(nx);
+  const auto z1 = f.ZV.col(nx), y1 = f.Y.col(nx);
   f.P.selfadjointView<Upper>().rankUpdate(Zx.transpose(), -1.0);
   f.p.noalias() -= Zx.transpose() * z1;
   if (c > 0) {  // (see solveBySchurComplement on empty blocks)
-    f.P.selfadjointView<Upper>().rankUpdate(Hx.transpose(), 1.0);
-    f.p.noalias() += Hx.transpose() * h1;
+    f.P.selfadjointView<Upper>().rankUpdate(Yx.transpose(), 1.0);
+    f.p.noalias() += Yx.transpose() * y1;
   }
   f.P.triangularView<StrictlyLower>() = f.P.transpose();
-  if (!f.P.allFinite() || !f.p.allFinite() || !f.ZV.allFinite() || !f.H.allFinite() ||
+  if (!f.P.allFinite() || !f.p.allFinite() || !f.ZV.allFinite() || !f.Y.allFinite() ||
       (f.explicit_law && !f.law.allFinite()))
     return StageSolveStatus::not_finite;
   return StageSolveStatus::schur;

@@ -18,7 +18,7 @@ namespace kido::internal {
 void formStageQ(const ConstrainedLQStage& s, double dt, const Eigen::MatrixXd& Pn, const Eigen::VectorXd& pn,
                 Eigen::MatrixXd& P, Eigen::VectorXd& p, ConstrainedRiccatiWorkspace& work);
 
-/// The Schur complement route (Q_ww = L Lᵀ, S = D_w Q_ww⁻¹ D_wᵀ + δI = M Mᵀ): the factors Linv, ZV, Minv, H
+/// The Schur complement route (Q_ww = L Lᵀ, S = D_w Q_ww⁻¹ D_wᵀ + δI = M Mᵀ): the factors Linv, ZV, Minv, Y
 /// into f, and with form_law the explicit laws into f.law. Returns not_solved if Q_ww is not positive
 /// definite or too ill-conditioned for this route (the caller then takes the LU).
 StageSolveStatus solveBySchurComplement(const ConstrainedLQStage& s, double delta,
@@ -36,7 +36,7 @@ StageSolveStatus updateValueFunction(const ConstrainedLQStage& s, const Constrai
                                      const Eigen::MatrixXd& law, Eigen::MatrixXd& P, Eigen::VectorXd& p,
                                      StageSolveStatus status);
 
-/// P_i, p_i from Q_xx, q_x (already in f.P, f.p) and the Schur factors: P_i = Q_xx - ZᵀZ + HᵀH (x columns).
+/// P_i, p_i from Q_xx, q_x (already in f.P, f.p) and the Schur factors: P_i = Q_xx - ZᵀZ + YᵀY (x columns).
 /// Returns not_finite if P_i, p_i or a factor has a NaN or infinity, else schur.
 StageSolveStatus updateValueFunctionBySchur(const ConstrainedLQStage& s, ConstrainedRiccatiFactor& f);
 

@@ -111,8 +111,8 @@ struct ConstrainedRiccatiFactor {
   bool explicit_law = false;
   /// The Schur route's factors (status schur): Linv = L⁻¹ with Q_ww = L Lᵀ (m x m, lower), ZV = L⁻¹ [t D_wᵀ]
   /// = [Z V] (m x (2n + 1 + c), t = -[Q_wx q_w]), Minv = M⁻¹ with S = M Mᵀ (c x c, lower) and
-  /// H = M⁻¹ (Vᵀ Z - r) (c x (2n + 1), r = -[D_x d]). Then μ = M⁻ᵀ H x̃, w = L⁻ᵀ (Z x̃ - V μ), x̃ = (x, 1).
-  Eigen::MatrixXd Linv, ZV, Minv, H;
+  /// Y = M⁻¹ (Vᵀ Z - r) (c x (2n + 1), r = -[D_x d]). Then μ = M⁻ᵀ Y x̃, w = L⁻ᵀ (Z x̃ - V μ), x̃ = (x, 1).
+  Eigen::MatrixXd Linv, ZV, Minv, Y;
   StageSolveStatus status = StageSolveStatus::not_solved;
   auto Kw() const { return law.topLeftCorner(m, law.cols() - 1); }
   auto kw() const { return law.col(law.cols() - 1).head(m); }
@@ -131,7 +131,7 @@ struct ConstrainedRiccatiWorkspace {
   Eigen::MatrixXd S;          ///< Cholesky factor M of the Schur complement (c x c, lower)
   Eigen::MatrixXd mu_rhs;     ///< c x (2n + 1): Vᵀ Z - r
   Eigen::MatrixXd w_rhs;      ///< m x (2n + 1): Z - V [K_μ k_μ] (stage 0)
-  Eigen::VectorXd w_x, mu_x;  ///< max m, max c: the forward pass's Z x̃ - V μ and H x̃
+  Eigen::VectorXd w_x, mu_x;  ///< max m, max c: the forward pass's Z x̃ - V μ and Y x̃
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu;  ///< one per distinct stage KKT size
   std::vector<char> visited;                             ///< permutation parity scratch
 };
