@@ -645,8 +645,17 @@ SolverResult Solver::solve() {
       result.status = SolverStatus::MaxIterations;
       result.reason = "maximum number of iterations reached";
     } else if (!computeDirection() && !(exact_hessian_active_ && gaussNewtonDirection())) {
-      result.status = SolverStatus::NumericalFailure;
-      result.reason = reason_;
+      if (interior_point && !restoration_ && restorations_ < kMaxRestorations) {
+        // With positive costs the Riccati recursion fails only when the duals have blown up (σ = ν/s
+        // beyond what a Cholesky factor resolves): the restoration phase restarts them from 0, as for
+        // a failed line search.
+        enterRestoration();
+        rho = 0;
+        stop = false;
+      } else {
+        result.status = SolverStatus::NumericalFailure;
+        result.reason = reason_;
+      }
     } else {
       stats.step_size = lineSearch(rho);
       stats.step_size_dual = interior_point && stats.step_size > 0 ? max_step_dual_ : 0.0;

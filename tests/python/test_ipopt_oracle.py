@@ -94,9 +94,10 @@ def test_kido_loads_the_arms_with_the_same_dynamics(name):
 # The instances
 
 #: The deterministic subset: every kind, both arms; Ipopt solves the first list and detects infeasibility on the
-#: second (infeasible by construction, and 210: a reach whose torque box cannot stop the arm in time).
+#: second (infeasible by construction; 210: a reach whose torque box cannot stop the arm in time; 1165: a
+#: start_outside whose duals blow up until the Riccati recursion fails, which must lead to the restoration phase).
 FEASIBLE_SEEDS = [0, 1, 2, 3, 4, 5, 6, 9, 14, 15, 16, 19, 46, 146]
-INFEASIBLE_SEEDS = [7, 8, 17, 18, 210]
+INFEASIBLE_SEEDS = [7, 8, 17, 18, 210, 1165]
 
 
 def test_generator_is_deterministic_and_covers_every_kind():
