@@ -1144,6 +1144,46 @@ def run_suite(seeds, kido_options=None, progress=None, diagnose_failures=True, i
     return comparisons
 
 
+def _parse_ipopt_options(parser, flag, items):
+    options = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            parser.error(f"{flag} takes KEY=VALUE, got {item!r}")
+        for convert in (int, float, str):
+            try:
+                options[key] = convert(value)
+                break
+            except ValueError:
+                pass
+    return options
+
+
+def compare_ipopt_variant(seeds, reference_options, variant_options, out=None):
+    """Ipopt with variant_options against Ipopt with reference_options, by kido's criterion: on the instances
+    the reference solves, does the variant converge to the same cost (COST_RTOL) or a lower one? Prints and
+    returns {kind: (solved by the reference, variant meets, variant worse, variant better)}."""
+    out = out if out is not None else sys.stdout
+    counts = {}
+    for seed in seeds:
+        p = make_instance(seed)
+        reference = solve_ipopt(p, reference_options or None)
+        if reference.status != "Solve_Succeeded":
+            continue
+        variant = solve_ipopt(p, variant_options)
+        solved, meets, worse, better = counts.get(p.kind, (0, 0, 0, 0))
+        ok = variant.status == "Solve_Succeeded" and variant.cost <= reference.cost * (1 + COST_RTOL) + 1e-12
+        lower = ok and variant.cost < reference.cost * (1 - COST_RTOL)
+        counts[p.kind] = (solved + 1, meets + ok, worse + (not ok), better + lower)
+    print(
+        f"Ipopt {variant_options} against Ipopt {reference_options or 'defaults'} (oracle's options under both):",
+        file=out,
+    )
+    for kind, (solved, meets, worse, better) in sorted(counts.items()):
+        print(f"  {kind:17s} meets {meets}/{solved}  (worse {worse}, better {better})", file=out)
+    return counts
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     suite_cli.add_suite_arguments(parser, "write every instance, both results and the class here")
@@ -1163,22 +1203,25 @@ def main(argv=None):
         help="an Ipopt option over the oracle's (repeatable), e.g. bound_mult_init_method=mu-based: on the "
         "nonconvex must_fall kind another local optimum is then Ipopt's",
     )
+    parser.add_argument(
+        "--ipopt-variant",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="instead of kido: Ipopt with this option (repeatable) against Ipopt without it, by the same "
+        "local-optimum criterion (how often Ipopt's own optimum moves when one of its options changes)",
+    )
     args = parser.parse_args(argv)
     seeds = [
         s for s in range(args.seed, args.seed + args.instances) if args.kind in (None, KIND_BY_DIGIT[s % 10])
     ]
-    ipopt_options = {}
-    for item in args.ipopt_option:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            parser.error(f"--ipopt-option takes KEY=VALUE, got {item!r}")
-        for convert in (int, float, str):
-            try:
-                ipopt_options[key] = convert(value)
-                break
-            except ValueError:
-                pass
+    ipopt_options = _parse_ipopt_options(parser, "--ipopt-option", args.ipopt_option)
     start = time.perf_counter()
+    if args.ipopt_variant:
+        variant = ipopt_options | _parse_ipopt_options(parser, "--ipopt-variant", args.ipopt_variant)
+        compare_ipopt_variant(seeds, ipopt_options, variant)
+        print(f"\nwall time {time.perf_counter() - start:.1f} s", flush=True)
+        return 0
     options = suite_cli.kido_options(args)
     comparisons = run_suite(
         seeds,

@@ -300,3 +300,18 @@ def test_cli_selects_a_kind_and_passes_ipopt_options(tmp_path, capsys):
     with pytest.raises(SystemExit):
         oracle.main(["--ipopt-option", "bound_push"])
     assert "KEY=VALUE" in capsys.readouterr().err
+
+
+def test_ipopt_variant_comparison_counts_the_criterion(capsys):
+    # Ipopt against itself with an option that changes nothing: the same optimum on every instance it solves.
+    seeds = [0, 5, 6]
+    counts = oracle.compare_ipopt_variant(seeds, {}, {"print_level": 0})
+    assert sum(solved for solved, *_ in counts.values()) == len(seeds)
+    for solved, meets, worse, better in counts.values():
+        assert (meets, worse, better) == (solved, 0, 0)
+    capsys.readouterr()
+    assert oracle.main(["--instances", "1", "--seed", "6", "--ipopt-variant", "mu_strategy=adaptive"]) == 0
+    assert "must_fall         meets" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        oracle.main(["--ipopt-variant", "mu_strategy"])
+    assert "--ipopt-variant takes KEY=VALUE" in capsys.readouterr().err
