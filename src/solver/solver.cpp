@@ -584,6 +584,11 @@ SolverResult Solver::solve() {
   restoration_ = false;  // a solve starts in the main phase, whatever the last one ended in
   restorations_ = 0;
   const bool infeasible_start = interior_point && initialStateViolatesFixedRows();
+  // The restoration phase is the interior point's fallback (failed line search or Riccati recursion, a
+  // stalled main phase), entered from the main phase at most kMaxRestorations times per solve.
+  const auto can_restore = [&] {
+    return interior_point && !restoration_ && restorations_ < kMaxRestorations;
+  };
   evaluate();
   resetFilter();
   for (int k = 0;; ++k) {
@@ -645,7 +650,7 @@ SolverResult Solver::solve() {
       result.status = SolverStatus::MaxIterations;
       result.reason = "maximum number of iterations reached";
     } else if (!computeDirection() && !(exact_hessian_active_ && gaussNewtonDirection())) {
-      if (interior_point && !restoration_ && restorations_ < kMaxRestorations) {
+      if (can_restore()) {
         // With positive costs the Riccati recursion fails only when the duals have blown up (σ = ν/s
         // beyond what a Cholesky factor resolves): the restoration phase restarts them from 0, as for
         // a failed line search.
@@ -662,8 +667,7 @@ SolverResult Solver::solve() {
       if (stats.step_size == 0 && nonfinite_trials_only_) {
         result.status = SolverStatus::NumericalFailure;
         result.reason = reason_ + " at every step size down to min_step; the last finite iterate is kept";
-      } else if (stats.step_size == 0 && interior_point && !restoration_ &&
-                 restorations_ < kMaxRestorations) {
+      } else if (stats.step_size == 0 && can_restore()) {
         enterRestoration();  // no step: the next iteration is the restoration phase's first
         rho = 0;
         stop = false;
@@ -679,8 +683,7 @@ SolverResult Solver::solve() {
     }
     stats.time_ms = elapsed_ms();
     result.history.push_back(stats);
-    if (!stop && interior_point && !restoration_ && restorations_ < kMaxRestorations &&
-        stalls(result.history)) {
+    if (!stop && can_restore() && stalls(result.history)) {
       enterRestoration();
       rho = 0;
     }
